@@ -55,6 +55,7 @@ class PlanarModel:
     """
 
     __slots__ = (
+        "_acc",
         "_b_roll",
         "_b_v",
         "_bsum",
@@ -96,8 +97,67 @@ class PlanarModel:
         self._tau_c = on * p.tau_c
         self._omega_c = p.omega_c
         self._b_roll = on * p.b_roll
+        self._acc = self._make_accel()
 
     # ------------------------------------------------------------------ hot path (floats)
+    def _make_accel(self):
+        """Build the acceleration function with every constant bound in its closure (closure
+        cells are read faster than attributes: this is the innermost call of every run)."""
+        r, z_c = self.params.r, self.params.z_c
+        m11, rb, rml, m22c, hl, hl2 = (
+            self._m11,
+            self._rb,
+            self._rml,
+            self._m22c,
+            self._hl,
+            self._hl2,
+        )
+        m23c, m33, ggl, gmrl = self._m23c, self._m33, self._ggl, self._gmrl
+        b_v, tau_c, inv_omega_c, b_roll = self._b_v, self._tau_c, 1.0 / self._omega_c, self._b_roll
+        sin, cos, tanh = _sin, _cos, _tanh
+
+        def accel(theta, zeta, dphi, dtheta, dzeta, tau, tau_R, f_ext=0.0):
+            st = sin(theta)
+            ct = cos(theta)
+            sz = sin(zeta)
+            cz = cos(zeta)
+            stz = st * cz + ct * sz  # sin(theta + zeta)
+            rml_ctz = rml * (ct * cz - st * sz)  # r m_R l_R cos(theta + zeta)
+            b = rb * ct + rml_ctz  # M12 (M11 = m11, M13 = rml_ctz, M33 = m33)
+            d = m22c + hl2 * cz  # M22
+            e = m23c + hl * cz  # M23
+            wz = dtheta + dzeta
+            hls = hl * sz
+            # Right-hand sides: B u + Q_ext + Q_fric - c - g.
+            omega = dphi - dtheta
+            tf = b_v * omega + tau_c * tanh(omega * inv_omega_c)
+            gz = gmrl * stz
+            r1 = (
+                tau
+                + f_ext * r
+                - tf
+                - b_roll * dphi
+                + rb * st * dtheta * dtheta
+                + rml * stz * wz * wz
+            )
+            r2 = -tau + f_ext * z_c * ct + tf + hls * dzeta * (dtheta + wz) + ggl * st + gz
+            r3 = tau_R - hls * dtheta * dtheta + gz
+            # Symmetric 3x3 solve by cofactors.
+            co11 = d * m33 - e * e
+            co12 = rml_ctz * e - b * m33
+            co13 = b * e - rml_ctz * d
+            co22 = m11 * m33 - rml_ctz * rml_ctz
+            co23 = b * rml_ctz - m11 * e
+            co33 = m11 * d - b * b
+            inv_det = 1.0 / (m11 * co11 + b * co12 + rml_ctz * co13)
+            return (
+                (co11 * r1 + co12 * r2 + co13 * r3) * inv_det,
+                (co12 * r1 + co22 * r2 + co23 * r3) * inv_det,
+                (co13 * r1 + co23 * r2 + co33 * r3) * inv_det,
+            )
+
+        return accel
+
     def accel_f(
         self,
         theta: float,
@@ -113,55 +173,7 @@ class PlanarModel:
 
         ``f_ext`` [N] is the horizontal external force in this plane acting at height ``z_c``.
         """
-        p = self.params
-        st = _sin(theta)
-        ct = _cos(theta)
-        sz = _sin(zeta)
-        cz = _cos(zeta)
-        stz = st * cz + ct * sz  # sin(theta + zeta)
-        ctz = ct * cz - st * sz  # cos(theta + zeta)
-        rml_ctz = self._rml * ctz
-        a = self._m11
-        b = self._rb * ct + rml_ctz
-        c = rml_ctz
-        d = self._m22c + self._hl2 * cz
-        e = self._m23c + self._hl * cz
-        f = self._m33
-        wz = dtheta + dzeta
-        hls = self._hl * sz
-        # Right-hand sides: B u + Q_ext + Q_fric - c - g.
-        omega = dphi - dtheta
-        tf = self._b_v * omega + self._tau_c * _tanh(omega / self._omega_c)
-        r1 = (
-            tau
-            + f_ext * p.r
-            - tf
-            - self._b_roll * dphi
-            + self._rb * st * dtheta * dtheta
-            + self._rml * stz * wz * wz
-        )
-        r2 = (
-            -tau
-            + f_ext * p.z_c * ct
-            + tf
-            + hls * dzeta * (dtheta + wz)
-            + self._ggl * st
-            + self._gmrl * stz
-        )
-        r3 = tau_R - hls * dtheta * dtheta + self._gmrl * stz
-        # Symmetric 3x3 solve by cofactors.
-        co11 = d * f - e * e
-        co12 = c * e - b * f
-        co13 = b * e - c * d
-        co22 = a * f - c * c
-        co23 = b * c - a * e
-        co33 = a * d - b * b
-        inv_det = 1.0 / (a * co11 + b * co12 + c * co13)
-        return (
-            (co11 * r1 + co12 * r2 + co13 * r3) * inv_det,
-            (co12 * r1 + co22 * r2 + co23 * r3) * inv_det,
-            (co13 * r1 + co23 * r2 + co33 * r3) * inv_det,
-        )
+        return self._acc(theta, zeta, dphi, dtheta, dzeta, tau, tau_R, f_ext)
 
     def step(
         self,
@@ -181,7 +193,7 @@ class PlanarModel:
         """
         phi, th, ze, dphi, dth, dze = x
         h = dt / substeps
-        acc = self.accel_f
+        acc = self._acc
         if method == "euler":
             for _ in range(substeps):
                 a1, a2, a3 = acc(th, ze, dphi, dth, dze, tau, tau_R, f_ext)

@@ -1,0 +1,3 @@
+# Malformed on purpose: a list, not a mapping
+- name: mwcu-novice
+- mass_kg: 63
