@@ -41,7 +41,7 @@ def main() -> None:
     import test_integrator as ti  # the closed-loop ride used by the accuracy tests
 
     ref = ti._run_reference()
-    for method, sub in (("euler", 5), ("euler", 2), ("rk4", 1), ("rk4", 2)):
+    for method, sub in (("euler", 5), ("euler", 2), ("midpoint", 1), ("midpoint", 2), ("rk4", 1)):
         t = median_time(
             lambda method=method, sub=sub: (
                 model.step(x, 3.0, -2.0, 0.0, DT, sub, method),

@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from pure_courses.control.balance import BalancePlane, PIConfig
 from pure_courses.control.lqr import CONTROL_DT_S, BalanceDesign, YawDesign, nominal_designs
 from pure_courses.control.schemes import Scheme, scheme_from_values
@@ -34,12 +36,12 @@ class LoopConfig:
     """Rates and switches of the closed loop.
 
     ``dt`` is the control period (200 Hz); the dynamics are integrated with ``substeps`` steps of
-    ``integrator`` per period (RK4 x 1 by default: see benchmarks/RESULTS.md).
+    ``integrator`` per period (one explicit-midpoint step by default: see benchmarks/RESULTS.md).
     """
 
     dt: float = CONTROL_DT_S  # [s]
     substeps: int = 1
-    integrator: str = "rk4"
+    integrator: str = "midpoint"
     friction: bool = True
     pi: PIConfig = field(default_factory=PIConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
@@ -152,6 +154,81 @@ class ClosedLoop:
         """Ball-centre speed over the floor [m/s]."""
         return self.r * math.hypot(self.x_f[3], self.x_l[3])
 
+    def stop_into(self, nx: float, ny: float) -> float:
+        """Remove the ball's velocity into a wall whose inward normal is ``(nx, ny)`` (world, unit).
+
+        An impulse on the chassis at ``z_c`` (``Q = P [r, z_c cos(theta), 0]`` per plane, split
+        along the normal) that leaves the ball-centre velocity along the normal at zero. It mops
+        up what the controller adds to the speed within the period after the world's contact
+        force has already acted. Returns the impulse magnitude [N s] (0 when moving away).
+        """
+        c, s = math.cos(self.psi), math.sin(self.psi)
+        n_f, n_l = c * nx + s * ny, -s * nx + c * ny
+        r = self.r
+        v_n = r * (self.x_f[3] * n_f + self.x_l[3] * n_l)
+        if v_n <= 0.0:
+            return 0.0
+        dirs = []
+        gain = 0.0
+        for x, n in ((self.x_f, n_f), (self.x_l, n_l)):
+            jac = (r, self.params.planar.z_c * math.cos(x[1]), 0.0)
+            d = np.linalg.solve(self.model.mass_matrix(x[:3]), jac)  # q_dot change per N s
+            dirs.append(d)
+            gain += n * n * r * d[0]
+        impulse = v_n / gain
+        for k, (x, n) in enumerate(((self.x_f, n_f), (self.x_l, n_l))):
+            d = dirs[k] * (-impulse * n)
+            new = (x[0], x[1], x[2], x[3] + d[0], x[4] + d[1], x[5] + d[2])
+            if k == 0:
+                self.x_f = new
+            else:
+                self.x_l = new
+        # Report it with the period's wall force.
+        self.f_ext_f -= impulse * n_f / self.config.dt
+        self.f_ext_l -= impulse * n_l / self.config.dt
+        return impulse
+
+    def _step_against_wall(
+        self, tau_f: float, tau_l: float, tau_R_f: float, tau_R_l: float, normal
+    ) -> None:
+        """Midpoint step of both planes with the wall's constraint force ``lambda >= 0`` along
+        ``-normal`` (body frame) chosen at each evaluation so the ball does not accelerate into
+        the wall. The mean wall force (given plus constraint) is kept in ``f_ext_f/l``."""
+        acc = self.model._acc
+        n_f, n_l = normal
+        f_f, f_l = self.f_ext_f, self.f_ext_l
+
+        def pair(xf, xl):
+            af = acc(xf[1], xf[2], xf[3], xf[4], xf[5], tau_f, tau_R_f, f_f)
+            al = acc(xl[1], xl[2], xl[3], xl[4], xl[5], tau_l, tau_R_l, f_l)
+            push = n_f * af[0] + n_l * al[0]
+            if push <= 0.0:
+                return af, al, 0.0
+            gf = acc(xf[1], xf[2], xf[3], xf[4], xf[5], tau_f, tau_R_f, f_f + 1.0)
+            gl = acc(xl[1], xl[2], xl[3], xl[4], xl[5], tau_l, tau_R_l, f_l + 1.0)
+            gf = (gf[0] - af[0], gf[1] - af[1], gf[2] - af[2])  # response to 1 N
+            gl = (gl[0] - al[0], gl[1] - al[1], gl[2] - al[2])
+            lam = push / (n_f * n_f * gf[0] + n_l * n_l * gl[0])
+            af = tuple(a - lam * n_f * g for a, g in zip(af, gf, strict=True))
+            al = tuple(a - lam * n_l * g for a, g in zip(al, gl, strict=True))
+            return af, al, lam
+
+        h = self.config.dt
+        h2 = 0.5 * h
+        xf, xl = self.x_f, self.x_l
+        af, al, _ = pair(xf, xl)
+        mf = (xf[0] + h2 * xf[3], xf[1] + h2 * xf[4], xf[2] + h2 * xf[5],
+              xf[3] + h2 * af[0], xf[4] + h2 * af[1], xf[5] + h2 * af[2])  # fmt: skip
+        ml = (xl[0] + h2 * xl[3], xl[1] + h2 * xl[4], xl[2] + h2 * xl[5],
+              xl[3] + h2 * al[0], xl[4] + h2 * al[1], xl[5] + h2 * al[2])  # fmt: skip
+        bf, bl, lam = pair(mf, ml)
+        self.x_f = (xf[0] + h * mf[3], xf[1] + h * mf[4], xf[2] + h * mf[5],
+                    xf[3] + h * bf[0], xf[4] + h * bf[1], xf[5] + h * bf[2])  # fmt: skip
+        self.x_l = (xl[0] + h * ml[3], xl[1] + h * ml[4], xl[2] + h * ml[5],
+                    xl[3] + h * bl[0], xl[4] + h * bl[1], xl[5] + h * bl[2])  # fmt: skip
+        self.f_ext_f = f_f - lam * n_f
+        self.f_ext_l = f_l - lam * n_l
+
     # ------------------------------------------------------------------ one period
     def step(
         self,
@@ -160,9 +237,16 @@ class ClosedLoop:
         twist: float,
         f_ext_f: float = 0.0,
         f_ext_l: float = 0.0,
+        wall_normal: tuple[float, float] | None = None,
     ) -> None:
         """Advance one control period with the rider's desired lean (sagittal, frontal) and
-        twist [rad], and a horizontal wall force on the chassis in the body frame [N]."""
+        twist [rad], and a horizontal wall force on the chassis in the body frame [N].
+
+        ``wall_normal`` (body frame, unit, pointing into the wall) says the device touches a
+        wall: the wall then also holds the ball — a unilateral constraint force at ``z_c`` keeps
+        the ball-centre acceleration into the wall at zero over the period, and any velocity
+        into the wall left at its end is removed by an impulse (:meth:`stop_into`).
+        """
         cfg = self.config
         dt = cfg.dt
         torso = self.torso
@@ -185,9 +269,15 @@ class ClosedLoop:
         self.tau_f, self.tau_l, self.tau_z = tau_f, tau_l, tau_z
         self.f_ext_f, self.f_ext_l = f_ext_f, f_ext_l
         phi_f0, phi_l0, psi0 = self.x_f[0], self.x_l[0], self.psi
-        step = self.model.step
-        self.x_f = step(self.x_f, tau_f, tau_R_f, f_ext_f, dt, cfg.substeps, cfg.integrator)
-        self.x_l = step(self.x_l, tau_l, tau_R_l, f_ext_l, dt, cfg.substeps, cfg.integrator)
+        if wall_normal is None:
+            step = self.model.step
+            self.x_f = step(self.x_f, tau_f, tau_R_f, f_ext_f, dt, cfg.substeps, cfg.integrator)
+            self.x_l = step(self.x_l, tau_l, tau_R_l, f_ext_l, dt, cfg.substeps, cfg.integrator)
+        else:
+            self._step_against_wall(tau_f, tau_l, tau_R_f, tau_R_l, wall_normal)
+            c0, s0 = math.cos(self.psi), math.sin(self.psi)
+            n_f, n_l = wall_normal
+            self.stop_into(c0 * n_f - s0 * n_l, s0 * n_f + c0 * n_l)
         self.psi, self.psi_dot = self.yaw_model.step(self.psi, self.psi_dot, tau_z, dt)
         # Dead-reckon the ball centre in the world with the mid-period heading.
         mid = 0.5 * (psi0 + self.psi)

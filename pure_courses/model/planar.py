@@ -28,8 +28,9 @@ from pure_courses.model.params import BallbotParams, PlanarParams
 
 __all__ = ["INTEGRATORS", "PlanarModel"]
 
-INTEGRATORS = ("euler", "rk4")
-"""Fixed-step integrators: ``euler`` (semi-implicit/symplectic Euler) and ``rk4`` (classic)."""
+INTEGRATORS = ("euler", "midpoint", "rk4")
+"""Fixed-step integrators: ``euler`` (semi-implicit/symplectic Euler, 1 evaluation per sub-step),
+``midpoint`` (explicit midpoint / RK2, 2 evaluations) and ``rk4`` (classic, 4 evaluations)."""
 
 _sin = math.sin
 _cos = math.cos
@@ -189,7 +190,8 @@ class PlanarModel:
 
         The inputs are held (zero-order hold) over ``dt``, integrated in ``substeps`` equal steps
         with semi-implicit Euler (``method="euler"``: velocities first, then positions with the new
-        velocities; symplectic, one acceleration evaluation per sub-step) or classic RK4.
+        velocities; symplectic, one acceleration evaluation per sub-step), the explicit midpoint
+        rule (``"midpoint"``, two evaluations) or classic RK4 (four).
         """
         phi, th, ze, dphi, dth, dze = x
         h = dt / substeps
@@ -203,6 +205,21 @@ class PlanarModel:
                 phi += dphi * h
                 th += dth * h
                 ze += dze * h
+            return (phi, th, ze, dphi, dth, dze)
+        if method == "midpoint":
+            h2 = 0.5 * h
+            for _ in range(substeps):
+                a1, a2, a3 = acc(th, ze, dphi, dth, dze, tau, tau_R, f_ext)
+                m1 = dphi + h2 * a1
+                m2 = dth + h2 * a2
+                m3 = dze + h2 * a3
+                b1, b2, b3 = acc(th + h2 * dth, ze + h2 * dze, m1, m2, m3, tau, tau_R, f_ext)
+                phi += h * m1
+                th += h * m2
+                ze += h * m3
+                dphi += h * b1
+                dth += h * b2
+                dze += h * b3
             return (phi, th, ze, dphi, dth, dze)
         if method != "rk4":
             raise ValueError(f"unknown integrator {method!r}; valid: {', '.join(INTEGRATORS)}")
@@ -326,6 +343,17 @@ class PlanarModel:
         b = np.zeros((6, 2))
         b[3:, :] = m_inv @ b_in
         return a, b
+
+    def wall_effective_mass(self) -> float:
+        """Effective mass [kg] of the ball centre for a horizontal force at ``z_c``, at upright.
+
+        An impulse ``P`` on the chassis at height ``z_c`` changes the ball-centre speed by
+        ``P r (M^-1 [r, z_c, 0])_phi``; its inverse is the mass the world's contact solver must
+        use so that the impulse it computes to stop the device stops the ball in these dynamics.
+        """
+        p = self.params
+        jac = np.array([p.r, p.z_c, 0.0])
+        return float(1.0 / (p.r * np.linalg.solve(self.mass_matrix([0.0, 0.0, 0.0]), jac)[0]))
 
     def linearize_rigid(self) -> tuple[np.ndarray, np.ndarray]:
         """Frictionless linearisation with the torso held rigid (``zeta = 0``), about upright.

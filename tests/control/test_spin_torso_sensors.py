@@ -122,3 +122,22 @@ def test_same_seed_same_run_and_noise_changes_with_seed():
 
     np.testing.assert_array_equal(run(1), run(1))
     assert np.abs(run(1) - run(2)).max() > 1e-6
+
+
+def test_default_integrator_agrees_with_fine_rk4_over_the_full_rom():
+    """The cheap default (one midpoint step per 5 ms) against RK4 with 4 sub-steps on a ride
+    that swings the torso from one end of its range of motion to the other at full rate."""
+    prof = load_profile("mwcu-novice")
+
+    def run(cfg):
+        loop = ClosedLoop(prof, "hacs1", sensitivities={"nu_p": 0.5}, config=cfg)
+        out = ride(loop, 8.0, lean_f=lambda lp: deg(60.0) if lp.t < 4.0 else -deg(60.0))
+        return out
+
+    default = run(LoopConfig())
+    fine = run(LoopConfig(integrator="rk4", substeps=4))
+    assert default["zeta_f"].max() > prof.torso.lean_forward_rad - deg(1.0)  # the ROM is used
+    assert default["zeta_f"].min() < -prof.torso.lean_backward_rad + deg(1.0)
+    assert np.abs(default["x"] - fine["x"]).max() < 2e-3  # m
+    assert np.degrees(np.abs(default["theta_f"] - fine["theta_f"]).max()) < 0.1
+    assert np.degrees(np.abs(default["zeta_f"] - fine["zeta_f"]).max()) < 0.1

@@ -71,7 +71,7 @@ def _errors(traj, ref):
     return travel, tilt
 
 
-@pytest.mark.parametrize(("method", "substeps"), [("euler", 5), ("rk4", 1)])
+@pytest.mark.parametrize(("method", "substeps"), [("euler", 5), ("midpoint", 1), ("rk4", 1)])
 def test_fixed_step_close_to_solve_ivp(reference, method, substeps):
     traj = _run_fixed(substeps, method)
     # The ride is not trivial: the ball travels and the tilt recovers from 5 degrees.
@@ -81,7 +81,7 @@ def test_fixed_step_close_to_solve_ivp(reference, method, substeps):
     assert tilt < 0.05  # degrees
 
 
-@pytest.mark.parametrize(("method", "substeps"), [("euler", 5), ("rk4", 1)])
+@pytest.mark.parametrize(("method", "substeps"), [("euler", 5), ("midpoint", 1), ("rk4", 1)])
 def test_halving_the_step_changes_little(method, substeps):
     coarse = _run_fixed(substeps, method)
     fine = _run_fixed(2 * substeps, method)

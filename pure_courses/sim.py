@@ -1,0 +1,329 @@
+"""The fixed-step simulation loop (SPEC.md §9).
+
+One loop composes the rider policy, the closed loop (torso, sensors, controller, motors,
+dynamics) and the pymunk world, and emits a :class:`Frame` per step to the observers registered on
+it (scoring, telemetry, the renderer, the input recorder). The loop imports none of them.
+
+Rates (HighwayEnv-style, named with units)::
+
+    control_hz  = 200   # [Hz] controller, world and frames (dt = 5 ms)
+    rider_hz    = 100   # [Hz] policy decisions (held between ticks)
+    substeps    = 1     # dynamics sub-steps (explicit midpoint) per control period
+
+Within a step: the policy decides (on rider ticks) from what the rider perceives; the world moves
+the device at the dynamics' velocity, resolves contacts and reports events; the closed loop then
+advances one period with the wall force of that world step; the device position is taken from
+pymunk (the wall stops it, and the returned force stops the ball). A run ends on the goal (or, on
+the braking test, at rest after the light turned red), a fall (tilt beyond 25°), the time limit,
+or a request. Runs are deterministic for a seed.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+from dataclasses import dataclass, field
+
+from pure_courses.closed_loop import ClosedLoop, LoopConfig
+from pure_courses.control.balance import PIConfig
+from pure_courses.control.schemes import Scheme
+from pure_courses.control.sensors import SensorConfig
+from pure_courses.course import Course
+from pure_courses.rider.perception import Perception, Policy
+from pure_courses.rider.profile import RiderProfile
+from pure_courses.world import Event, World
+
+__all__ = ["Frame", "RunResult", "SimConfig", "Simulation"]
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Rates and switches of a run."""
+
+    control_hz: float = 200.0  # [Hz] control, world, frames
+    rider_hz: float = 100.0  # [Hz] policy decisions
+    substeps: int = 1  # dynamics sub-steps per control period
+    integrator: str = "midpoint"
+    fall_tilt_deg: float = 25.0  # a tilt beyond this is a fall
+    friction: bool = True
+    clearance_every: int = 4  # steps between clearance queries (50 Hz at 200 Hz)
+    pi: PIConfig = field(default_factory=PIConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+
+    @property
+    def dt(self) -> float:
+        return 1.0 / self.control_hz
+
+    @property
+    def rider_every(self) -> int:
+        n = self.control_hz / self.rider_hz
+        if abs(n - round(n)) > 1e-9 or n < 1:
+            raise ValueError("control_hz must be a whole multiple of rider_hz")
+        return round(n)
+
+
+@dataclass(slots=True)
+class Frame:
+    """Everything about one step, for observers. SI units; world frame unless named ``_f``/``_l``.
+
+    ``plane_f``/``plane_l`` are ``[phi, theta, zeta, phi_dot, theta_dot, zeta_dot]`` of the
+    sagittal and frontal planes; ``target`` the policy's desired ``(lean_f, lean_l, twist)``;
+    ``tau`` the applied planar torques ``(tau_f, tau_l, tau_z)``; ``tau_p`` the measured
+    (filtered, tared) interaction moments; ``f_wall`` the wall force in the body frame.
+    """
+
+    step: int
+    t: float
+    x: float
+    y: float
+    psi: float
+    vx: float
+    vy: float
+    speed: float
+    speed_cmd: float
+    psi_dot: float
+    plane_f: tuple[float, ...]
+    plane_l: tuple[float, ...]
+    twist: float
+    target: tuple[float, float, float]
+    tau_R: tuple[float, float]
+    tau_p: tuple[float, float]
+    tau: tuple[float, float, float]
+    motors: tuple[float, float, float]
+    f_wall: tuple[float, float]
+    in_contact: bool
+    clearance: float
+    indicator_red: tuple[bool, ...]
+    projected: tuple[tuple[float, float], ...]
+    events: tuple[Event, ...]
+
+
+@dataclass
+class RunResult:
+    """How a run ended."""
+
+    reason: str  # goal | stopped | fall | timeout | request
+    t: float
+    steps: int
+    x: float
+    y: float
+    events: list[Event]
+    gates_passed: list[int]
+
+    @property
+    def completed(self) -> bool:
+        return self.reason in ("goal", "stopped")
+
+
+class Simulation:
+    """A rider on PURE on a course.
+
+    Parameters
+    ----------
+    course : Course
+    profile : RiderProfile
+    policy : Policy
+        Decides the desired lean and twist at ``rider_hz``.
+    scheme : str or Scheme
+        Hands-free scheme (default HACS3) with the profile's sensitivities unless overridden.
+    sensitivities : dict, optional
+        Overrides of ``nu``, ``nu_p``, ``nu_i``, ``nu_z``.
+    seed : int
+        Seeds sensor noise and the policy's random generator.
+
+    Examples
+    --------
+    >>> from pure_courses.course import load_course
+    >>> from pure_courses.paths import courses_dir
+    >>> from pure_courses.rider import nominal_profile
+    >>> from pure_courses.rider.timeline import TimelinePolicy
+    >>> sim = Simulation(load_course(courses_dir() / "hallway-forward.yaml"), nominal_profile(),
+    ...                  TimelinePolicy([(0.0, 0.0, 0.0, 0.0)]))
+    >>> result = sim.run(max_time=1.0)
+    >>> result.reason, round(result.t, 3)
+    ('request', 1.0)
+    """
+
+    def __init__(
+        self,
+        course: Course,
+        profile: RiderProfile,
+        policy: Policy,
+        scheme: str | Scheme = "hacs3",
+        sensitivities: dict[str, float | None] | None = None,
+        seed: int = 0,
+        config: SimConfig | None = None,
+    ):
+        self.config = cfg = config or SimConfig()
+        self.course = course
+        self.profile = profile
+        self.policy = policy
+        self.seed = int(seed)
+        loop_cfg = LoopConfig(
+            dt=cfg.dt,
+            substeps=cfg.substeps,
+            integrator=cfg.integrator,
+            friction=cfg.friction,
+            pi=cfg.pi,
+            sensors=cfg.sensors,
+        )
+        self.loop = ClosedLoop(profile, scheme, sensitivities, loop_cfg, seed=self.seed)
+        # The pymunk body carries the ball's effective mass for a push at the shroud, so the
+        # impulse that stops it is the one that stops the ball in the planar dynamics.
+        m_eff = self.loop.model.wall_effective_mass()
+        self.world = World(course, self.loop.params.footprint_radius_m, m_eff, cfg.dt)
+        self._fall = math.radians(cfg.fall_tilt_deg)
+        self._rider_every = cfg.rider_every
+        self.observers: list[object] = []
+        self._frame_obs: list = []
+        self.perception = Perception(course=course)
+        self.reset()
+
+    # ------------------------------------------------------------------ observers
+    def add_observer(self, observer: object) -> None:
+        """Register an observer: any object with some of ``on_start(sim)``, ``on_frame(frame)``,
+        ``on_end(sim, result)``."""
+        self.observers.append(observer)
+        if hasattr(observer, "on_frame"):
+            self._frame_obs.append(observer.on_frame)
+
+    def _notify(self, name: str, *args) -> None:
+        for ob in self.observers:
+            fn = getattr(ob, name, None)
+            if fn is not None:
+                fn(*args)
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Back to the start pose at t = 0 (restart); the policy is reset too."""
+        start = self.course.start
+        self.loop.reset(start.x, start.y, start.heading_rad)
+        self.world.reset()
+        self.step_index = 0
+        self.t = 0.0
+        self.target = (0.0, 0.0, 0.0)
+        self.clearance = self.world.clearance()
+        self.events: list[Event] = []
+        self.result: RunResult | None = None
+        self._stop_requested = False
+        self._update_perception()
+        self.policy.reset(self.perception, self.profile, random.Random(self.seed * 7919 + 1))
+
+    def request_stop(self) -> None:
+        """End the run after the current step (reason ``request``)."""
+        self._stop_requested = True
+
+    def _update_perception(self) -> None:
+        p, lp, w = self.perception, self.loop, self.world
+        p.t = self.t
+        p.x, p.y = w.position
+        p.psi = lp.psi
+        p.vx, p.vy = lp.velocity_world()
+        p.v_f, p.v_l = lp.r * lp.x_f[3], lp.r * lp.x_l[3]
+        p.speed = lp.speed
+        p.psi_dot = lp.psi_dot
+        p.lean_f, p.lean_l, p.twist = lp.x_f[2], lp.x_l[2], lp.torso.delta
+        p.tilt_f, p.tilt_l = lp.x_f[1], lp.x_l[1]
+        p.indicator_red = tuple(w.indicator_red)
+        p.projected = tuple(w.projected_positions)
+        p.gates_passed = tuple(w.gates_passed)
+
+    # ------------------------------------------------------------------ stepping
+    def step(self) -> Frame | None:
+        """Advance one control period; returns the frame (``None`` when nobody observes)."""
+        lp, w = self.loop, self.world
+        if self.step_index % self._rider_every == 0:
+            self._update_perception()
+            self.target = self.policy.decide(self.perception)
+        lean_f, lean_l, twist = self.target
+        # World first, at the velocity the period starts with: the wall's impulse for this period
+        # then acts on the dynamics over the same period (no double counting one step later).
+        vx, vy = lp.velocity_world()
+        events = w.step(vx, vy)
+        fx, fy = w.force
+        c, s = math.cos(lp.psi), math.sin(lp.psi)
+        normal = None
+        if w.in_wall_contact:
+            nx, ny = w.wall_normal
+            normal = (c * nx + s * ny, -s * nx + c * ny)
+        lp.step(lean_f, lean_l, twist, c * fx + s * fy, -s * fx + c * fy, wall_normal=normal)
+        lp.pos_x, lp.pos_y = w.position
+        vx, vy = lp.velocity_world()
+        speed = lp.speed
+        if self.course.indicators:
+            w.update_indicators(speed)
+        self.step_index += 1
+        self.t = w.t
+        if self.step_index % self.config.clearance_every == 0:
+            self.clearance = w.clearance()
+        end = self._end_reason()
+        if end is not None:
+            events = [*events, Event(self.t, end, lp.pos_x, lp.pos_y)]
+        if events:
+            self.events.extend(events)
+        frame = self._frame(vx, vy, speed, events) if self._frame_obs else None
+        if frame is not None:
+            for fn in self._frame_obs:
+                fn(frame)
+        if end is not None:
+            self.result = RunResult(
+                end, self.t, self.step_index, lp.pos_x, lp.pos_y, self.events, list(w.gates_passed)
+            )
+        return frame
+
+    def _end_reason(self) -> str | None:
+        lp, course = self.loop, self.course
+        if abs(lp.x_f[1]) > self._fall or abs(lp.x_l[1]) > self._fall:
+            return "fall"
+        if course.finish == "goal":
+            gx, gy = course.goal.center
+            if (lp.pos_x - gx) ** 2 + (lp.pos_y - gy) ** 2 <= course.goal.radius**2:
+                return "goal"
+        elif any(self.world.indicator_red) and lp.speed < course.scoring.stop_speed_mps:
+            return "stopped"
+        if self.t >= course.time_limit_s - 1e-9:
+            return "timeout"
+        if self._stop_requested:
+            return "request"
+        return None
+
+    def _frame(self, vx: float, vy: float, speed: float, events) -> Frame:
+        lp, w = self.loop, self.world
+        sens = lp.sensors
+        return Frame(
+            step=self.step_index,
+            t=self.t,
+            x=lp.pos_x,
+            y=lp.pos_y,
+            psi=lp.psi,
+            vx=vx,
+            vy=vy,
+            speed=speed,
+            speed_cmd=lp.r * math.hypot(lp.plane_f.phi_dot_c, lp.plane_l.phi_dot_c),
+            psi_dot=lp.psi_dot,
+            plane_f=lp.x_f,
+            plane_l=lp.x_l,
+            twist=lp.torso.delta,
+            target=self.target,
+            tau_R=(lp.torso.tau_R_f, lp.torso.tau_R_l),
+            tau_p=(sens.tau_p_f, sens.tau_p_l),
+            tau=(lp.tau_f, lp.tau_l, lp.tau_z),
+            motors=lp.motors,
+            f_wall=(lp.f_ext_f, lp.f_ext_l),
+            in_contact=w.in_wall_contact,
+            clearance=self.clearance,
+            indicator_red=tuple(w.indicator_red),
+            projected=tuple(w.projected_positions),
+            events=tuple(events),
+        )
+
+    def run(self, max_time: float | None = None) -> RunResult:
+        """Run to the end (or for ``max_time`` [s] of simulated time, then reason ``request``)."""
+        self._notify("on_start", self)
+        limit = None if max_time is None else round(max_time * self.config.control_hz)
+        while self.result is None:
+            if limit is not None and self.step_index >= limit - 1:
+                self.request_stop()
+            self.step()
+        self._notify("on_end", self, self.result)
+        return self.result

@@ -1,0 +1,1 @@
+# malformed: no content at all

@@ -1,0 +1,3 @@
+# malformed: a list of files instead of a course mapping
+- braking.yaml
+- slalom.yaml
