@@ -107,7 +107,7 @@ def test_projected_obstacle_moves_at_its_speed_and_never_pushes():
     }
     course = box_course(start={"x": 3.0, "y": 2.0, "heading_deg": 0}, projected_obstacles=[ob])
     course = parse_course({**course.to_dict(), "route": [[3.0, 2.0], [4.0, 2.0]]})
-    sim, result, frames = ride(course, [(0.0, 0.0, 0.0, 0.0)], max_time=8.0)
+    _sim, result, frames = ride(course, [(0.0, 0.0, 0.0, 0.0)], max_time=8.0)
     ys = np.array([f.projected[0][1] for f in frames])
     t = np.array([f.t for f in frames])
     v = np.abs(np.diff(ys)) / np.diff(t)
@@ -139,7 +139,7 @@ def test_one_tape_event_per_crossing_and_indicator_turns_red_on_threshold():
         indicators=[{"center": [8.5, 3.3], "diameter": 0.6, "threshold_mps": 0.8}],
         route=[[1.0, 2.0], [8.0, 2.0]],
     )
-    sim, result, frames = ride(course, lean_forward(10.0), max_time=12.0)
+    _sim, result, frames = ride(course, lean_forward(10.0), max_time=12.0)
     crossings = [e for e in result.events if e.kind == "tape_enter"]
     assert [e.index for e in crossings] == [0, 1]
     assert [round(e.x, 1) for e in crossings] == [
@@ -169,7 +169,7 @@ def test_same_seed_identical_frames_different_seed_differs_with_noise():
 
 def test_prescribed_lean_timeline_reaches_the_hallway_goal():
     course = load_course(courses_dir() / "hallway-forward.yaml")
-    sim, result, frames = ride(course, lean_forward(8.0), scheme="hacs3", nu_p=0.6, nu_i=0.1)
+    _sim, result, frames = ride(course, lean_forward(8.0), scheme="hacs3", nu_p=0.6, nu_i=0.1)
     assert result.reason == "goal"
     assert result.t < course.time_limit_s
     assert sorted(result.gates_passed) == [0, 1]
