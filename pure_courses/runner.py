@@ -1,0 +1,97 @@
+"""One scored run from names and files: what ``pure-courses run`` and every batch worker call."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from pure_courses.course import Course, load_course
+from pure_courses.errors import PureCoursesError
+from pure_courses.paths import courses_dir
+from pure_courses.rider import RiderProfile, load_profile, make_policy
+from pure_courses.scoring import ScoreCard, ScoreKeeper
+from pure_courses.sim import SimConfig, Simulation
+
+__all__ = ["RunSpec", "build_simulation", "resolve_course", "run_once"]
+
+SENSITIVITY_KEYS = ("nu", "nu_p", "nu_i", "nu_z")
+
+
+def resolve_course(name_or_path: str | Path) -> Course:
+    """A course file path, or the name of a shipped course (``braking``, ``turn-left-0.6``...)."""
+    path = Path(name_or_path)
+    if not path.exists() and path.suffix not in (".yaml", ".yml") and "/" not in str(name_or_path):
+        shipped = courses_dir() / f"{name_or_path}.yaml"
+        if shipped.exists():
+            path = shipped
+        else:
+            names = ", ".join(sorted(p.stem for p in courses_dir().glob("*.yaml")))
+            raise PureCoursesError(
+                f"{name_or_path}: no such course file or shipped course; shipped: {names}"
+            )
+    return load_course(path)
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Everything that defines a run; its :attr:`key` names it in results (and seeds it)."""
+
+    course: str  # path or shipped name
+    rider: str = "nominal"  # path or shipped profile name
+    scheme: str = "hacs3"
+    sensitivities: tuple[tuple[str, float], ...] = ()  # overrides of the profile's
+    seed: int = 0
+    policy: str = "scripted"
+    policy_options: tuple[tuple[str, Any], ...] = field(default=())
+
+    @property
+    def key(self) -> str:
+        sens = ",".join(f"{k}={v:g}" for k, v in sorted(self.sensitivities))
+        return f"{Path(self.course).stem}|{Path(self.rider).stem}|{self.scheme}|{sens}|seed={self.seed}"
+
+
+def build_simulation(
+    course: Course,
+    profile: RiderProfile,
+    scheme: str = "hacs3",
+    sensitivities: dict[str, float | None] | None = None,
+    seed: int = 0,
+    policy: str = "scripted",
+    policy_options: dict[str, Any] | None = None,
+    config: SimConfig | None = None,
+) -> Simulation:
+    """A ready :class:`Simulation` for the named policy (default: the scripted rider)."""
+    pol = make_policy(policy, **(policy_options or {}))
+    return Simulation(course, profile, pol, scheme, sensitivities, seed=seed, config=config)
+
+
+def run_once(
+    spec: RunSpec,
+    setup: Callable[[Simulation], object] | None = None,
+    config: SimConfig | None = None,
+) -> ScoreCard:
+    """Run ``spec`` to its end and return its score card.
+
+    ``setup(sim)`` is called before the run to attach more observers (telemetry, recorder...).
+    """
+    course = resolve_course(spec.course)
+    profile = load_profile(spec.rider)
+    sim = build_simulation(
+        course,
+        profile,
+        spec.scheme,
+        dict(spec.sensitivities),
+        spec.seed,
+        spec.policy,
+        dict(spec.policy_options),
+        config,
+    )
+    keeper = ScoreKeeper.for_simulation(sim, {"key": spec.key, "policy": spec.policy})
+    sim.add_observer(keeper)
+    if setup is not None:
+        setup(sim)
+    sim.run()
+    assert keeper.card is not None
+    return keeper.card

@@ -1,0 +1,334 @@
+"""Score cards of runs (SPEC.md §10): metrics, infractions, braking effort and one aggregate score.
+
+A :class:`ScoreKeeper` is an observer on the simulation loop; it accumulates what it needs from
+every frame (no frame is kept) and turns into a :class:`ScoreCard` at the end. The card can also be
+computed from any sequence of frames (:func:`score_frames`), which is how the tests check it on
+hand-built runs.
+
+The aggregate, as driving leaderboards do (route completion × infraction penalties)::
+
+    score = 100 × route_completion × Π_infractions (1 − p_kind)
+
+``route_completion`` is 1 for a completed run, otherwise the fraction of the route's length reached
+(the furthest point along the route); each infraction multiplies by ``1 − p`` with ``p`` from the
+course's ``scoring.penalties`` (tape_crossing 0.05, wall_contact 0.10, projected_hit 0.20,
+missed_checkpoint 0.10 by default). A fall or a timeout ends the run early and is listed as an
+infraction; its cost is the route not completed. The card always shows the terms.
+
+Braking (courses with an indicator): from the moment the light turns red to the first instant the
+speed is below ``stop_speed_mps``: distance, time and the braking effort::
+
+    J = ∫ (ŝᵀ Q ŝ + ûᵀ R û) dt,   ŝ = [ζ, θ, φ − φ_0, ζ̇, θ̇, φ̇],  û = [τ_R, τ]
+    Q = diag(1/ζ_ROM², 0, 1/φ_max², 1/ζ̇_max², 0, 0),  R = diag(1/τ_R,max², 0)
+
+in the sagittal plane, with ζ_ROM (sagittal range of motion), ζ̇_max (max lean rate), τ_R,max (max
+torso torque) from the rider profile and φ_max = braking_lane_m / r; trapezoid rule over the 5 ms
+frames. J is also given per second of braking.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from pure_courses.course import Course
+from pure_courses.rider.profile import RiderProfile
+
+__all__ = ["Infraction", "ScoreCard", "ScoreKeeper", "score_frames"]
+
+INFRACTION_EVENTS = {
+    "tape_enter": "tape_crossing",
+    "wall_contact": "wall_contact",
+    "projected_hit": "projected_hit",
+    "fall": "fall",
+    "timeout": "timeout",
+}
+PENALISED = ("tape_crossing", "wall_contact", "projected_hit", "missed_checkpoint")
+
+# Units of every metric, for the README table and the terminal card.
+METRIC_UNITS = {
+    "time_s": "s",
+    "path_length_m": "m",
+    "mean_speed_mps": "m/s",
+    "max_speed_mps": "m/s",
+    "min_clearance_m": "m",
+    "route_rms_lateral_m": "m",
+    "max_tilt_deg": "deg",
+    "torso_rom_deg": "deg",
+    "torso_rom_frontal_deg": "deg",
+    "max_phri_nm": "N m",
+    "smoothness_nm_s": "N m/s",
+    "braking_distance_m": "m",
+    "braking_time_s": "s",
+    "braking_effort": "1",
+    "braking_effort_per_s": "1/s",
+}
+
+
+@dataclass(frozen=True)
+class Infraction:
+    """An infraction with its time [s] and place [m]."""
+
+    kind: str
+    t: float
+    x: float
+    y: float
+    detail: str = ""
+    value: float = 0.0
+
+
+@dataclass
+class ScoreCard:
+    """The result of one run. ``metrics`` values are SI (names carry units); None when the
+    metric does not apply (e.g. braking on a course without an indicator)."""
+
+    completed: bool
+    reason: str
+    time_s: float
+    score: float
+    terms: dict[str, float]
+    infractions: list[Infraction]
+    metrics: dict[str, float | None]
+    run: dict[str, Any] = field(default_factory=dict)  # course, rider, scheme, seed...
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (the ``run --json`` file)."""
+        return {
+            "completed": self.completed,
+            "reason": self.reason,
+            "time_s": self.time_s,
+            "score": self.score,
+            "terms": dict(self.terms),
+            "infractions": [asdict(i) for i in self.infractions],
+            "metrics": dict(self.metrics),
+            **self.run,
+        }
+
+    def counts(self) -> dict[str, int]:
+        """Number of infractions of each kind."""
+        out = dict.fromkeys((*PENALISED, "fall", "timeout"), 0)
+        for inf in self.infractions:
+            out[inf.kind] = out.get(inf.kind, 0) + 1
+        return out
+
+
+def _closest_on_route(route, x: float, y: float) -> tuple[float, float]:
+    """(arc length along the route of the closest point [m], distance to it [m])."""
+    best_d2, best_s, s0 = math.inf, 0.0, 0.0
+    for (ax, ay), (bx, by) in itertools.pairwise(route):
+        dx, dy = bx - ax, by - ay
+        seg2 = dx * dx + dy * dy
+        u = 0.0 if seg2 == 0.0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / seg2))
+        px, py = ax + u * dx, ay + u * dy
+        d2 = (x - px) ** 2 + (y - py) ** 2
+        if d2 < best_d2:
+            best_d2, best_s = d2, s0 + u * math.sqrt(seg2)
+        s0 += math.sqrt(seg2)
+    return best_s, math.sqrt(best_d2)
+
+
+class ScoreKeeper:
+    """Observer that scores a run as it goes. Attach with ``sim.add_observer(keeper)``; after the
+    run ``keeper.card`` holds the :class:`ScoreCard`.
+
+    Parameters
+    ----------
+    course, profile
+        The course (route, penalties, braking options) and the rider (braking-effort weights).
+    ball_radius_m : float
+        Ball radius ``r`` (ball travel = r phi).
+    run_info : dict, optional
+        Copied into the card (course name, rider, scheme, sensitivities, seed...).
+    """
+
+    def __init__(
+        self,
+        course: Course,
+        profile: RiderProfile,
+        ball_radius_m: float,
+        run_info: dict[str, Any] | None = None,
+    ):
+        self.course = course
+        self.profile = profile
+        self.r = ball_radius_m
+        self.run_info = dict(run_info or {})
+        self.card: ScoreCard | None = None
+        route = course.route
+        self._route = route
+        self._route_len = sum(math.dist(a, b) for a, b in itertools.pairwise(route)) or 1.0
+        rom = profile.lean_rom_rad
+        self._q_zeta = 1.0 / rom**2
+        self._q_phi = 1.0 / (course.scoring.braking_lane_m / ball_radius_m) ** 2
+        self._q_zeta_dot = 1.0 / profile.torso.max_lean_rate_rad_s**2
+        self._r_tau_R = 1.0 / profile.torso.max_torque_nm**2
+        self.reset()
+
+    @classmethod
+    def for_simulation(cls, sim, run_info: dict[str, Any] | None = None) -> ScoreKeeper:
+        """A keeper for ``sim``, with the run's identity filled in."""
+        info = {
+            "course": sim.course.name,
+            "rider": sim.profile.name,
+            "scheme": sim.loop.scheme_name,
+            "sensitivities": sim.loop.sensitivities(),
+            "seed": sim.seed,
+        }
+        info.update(run_info or {})
+        return cls(sim.course, sim.profile, sim.loop.r, info)
+
+    # ------------------------------------------------------------------ observer protocol
+    def on_start(self, sim) -> None:
+        self.reset()
+
+    def reset(self) -> None:
+        self.card = None
+        self.n = 0
+        self.t = 0.0
+        self.prev = None  # (t, x, y, tau_f, tau_l)
+        self.path = 0.0
+        self.speed_sum = 0.0
+        self.max_speed = 0.0
+        self.min_clearance = math.inf
+        self.lat2_sum = 0.0
+        self.progress = 0.0
+        self.max_tilt = 0.0
+        self.lean = [math.inf, -math.inf, math.inf, -math.inf]  # sag min/max, front min/max
+        self.max_phri = 0.0
+        self.dtau2_sum = 0.0
+        self.n_dtau = 0
+        self.infractions: list[Infraction] = []
+        self.gates: set[int] = set()
+        self.red_t = None  # braking: when the light turned red
+        self.red_xy = (0.0, 0.0)
+        self.red_phi = 0.0
+        self.stop_t = None
+        self.stop_xy = (0.0, 0.0)
+        self.J = 0.0
+        self._j_prev = None
+
+    def on_frame(self, f) -> None:
+        self.n += 1
+        x, y = f.x, f.y
+        if self.prev is not None:
+            t0, x0, y0, tf0, tl0 = self.prev
+            self.path += math.hypot(x - x0, y - y0)
+            dt = f.t - t0
+            if dt > 0:
+                self.dtau2_sum += ((f.tau[0] - tf0) / dt) ** 2 + ((f.tau[1] - tl0) / dt) ** 2
+                self.n_dtau += 1
+        self.prev = (f.t, x, y, f.tau[0], f.tau[1])
+        self.t = f.t
+        self.speed_sum += f.speed
+        self.max_speed = max(self.max_speed, f.speed)
+        self.min_clearance = min(self.min_clearance, f.clearance)
+        s, d = _closest_on_route(self._route, x, y)
+        self.progress = max(self.progress, s)
+        self.lat2_sum += d * d
+        self.max_tilt = max(self.max_tilt, abs(f.plane_f[1]), abs(f.plane_l[1]))
+        lean = self.lean
+        zf, zl = f.plane_f[2], f.plane_l[2]
+        lean[0], lean[1] = min(lean[0], zf), max(lean[1], zf)
+        lean[2], lean[3] = min(lean[2], zl), max(lean[3], zl)
+        self.max_phri = max(self.max_phri, math.hypot(f.tau_R[0], f.tau_R[1]))
+        for e in f.events:
+            kind = INFRACTION_EVENTS.get(e.kind)
+            if kind is not None:
+                self.infractions.append(Infraction(kind, e.t, e.x, e.y, e.detail, e.value))
+            elif e.kind == "checkpoint":
+                self.gates.add(e.index)
+            elif e.kind == "indicator_red" and self.red_t is None:
+                self.red_t, self.red_xy, self.red_phi = e.t, (e.x, e.y), f.plane_f[0]
+        self._braking(f)
+
+    def _braking(self, f) -> None:
+        if self.red_t is None or self.stop_t is not None:
+            return
+        ph = f.plane_f
+        s_cost = (
+            self._q_zeta * ph[2] ** 2
+            + self._q_phi * (ph[0] - self.red_phi) ** 2
+            + self._q_zeta_dot * ph[5] ** 2
+            + self._r_tau_R * f.tau_R[0] ** 2
+        )
+        if self._j_prev is not None:
+            t0, c0 = self._j_prev
+            self.J += 0.5 * (s_cost + c0) * (f.t - t0)
+        self._j_prev = (f.t, s_cost)
+        if f.speed < self.course.scoring.stop_speed_mps and f.t > self.red_t:
+            self.stop_t, self.stop_xy = f.t, (f.x, f.y)
+
+    def on_end(self, sim, result) -> None:
+        self.card = self.finish(result.reason, result.completed)
+
+    # ------------------------------------------------------------------ the card
+    def finish(self, reason: str, completed: bool) -> ScoreCard:
+        """Build the card (also usable without a Simulation, after feeding frames)."""
+        course = self.course
+        infractions = list(self.infractions)
+        if reason != "request":  # a run stopped on request is not judged on its gates
+            for i, (a, b) in enumerate(course.checkpoints):
+                if i not in self.gates:
+                    mx, my = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
+                    infractions.append(Infraction("missed_checkpoint", self.t, mx, my, f"gate {i}"))
+        infractions.sort(key=lambda inf: inf.t)
+        completion = 1.0 if completed else min(1.0, self.progress / self._route_len)
+        pens = course.scoring.penalties
+        terms: dict[str, float] = {"route_completion": round(completion, 6)}
+        score = 100.0 * completion
+        for kind in PENALISED:
+            count = sum(1 for inf in infractions if inf.kind == kind)
+            factor = (1.0 - getattr(pens, kind)) ** count
+            terms[kind] = factor
+            score *= factor
+        rad = math.degrees
+        metrics: dict[str, float | None] = {
+            "time_s": self.t,
+            "path_length_m": self.path,
+            "mean_speed_mps": self.speed_sum / self.n if self.n else 0.0,
+            "max_speed_mps": self.max_speed,
+            "min_clearance_m": self.min_clearance if self.n else None,
+            "route_rms_lateral_m": math.sqrt(self.lat2_sum / self.n) if self.n else None,
+            "max_tilt_deg": rad(self.max_tilt),
+            "torso_rom_deg": rad(self.lean[1] - self.lean[0]) if self.n else 0.0,
+            "torso_rom_frontal_deg": rad(self.lean[3] - self.lean[2]) if self.n else 0.0,
+            "max_phri_nm": self.max_phri,
+            "smoothness_nm_s": math.sqrt(self.dtau2_sum / self.n_dtau) if self.n_dtau else 0.0,
+            "braking_distance_m": None,
+            "braking_time_s": None,
+            "braking_effort": None,
+            "braking_effort_per_s": None,
+        }
+        if self.red_t is not None and self.stop_t is not None:
+            bt = self.stop_t - self.red_t
+            metrics["braking_distance_m"] = math.dist(self.red_xy, self.stop_xy)
+            metrics["braking_time_s"] = bt
+            metrics["braking_effort"] = self.J
+            metrics["braking_effort_per_s"] = self.J / bt if bt > 0 else None
+        return ScoreCard(
+            completed=completed,
+            reason=reason,
+            time_s=self.t,
+            score=score,
+            terms=terms,
+            infractions=infractions,
+            metrics=metrics,
+            run=dict(self.run_info),
+        )
+
+
+def score_frames(
+    frames: Iterable,
+    course: Course,
+    profile: RiderProfile,
+    ball_radius_m: float,
+    reason: str,
+    completed: bool,
+) -> ScoreCard:
+    """Score a sequence of frames (anything with the :class:`~pure_courses.sim.Frame` fields)."""
+    keeper = ScoreKeeper(course, profile, ball_radius_m)
+    for f in frames:
+        keeper.on_frame(f)
+    return keeper.finish(reason, completed)
