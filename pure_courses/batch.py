@@ -91,6 +91,7 @@ class BatchSpec:
     schemes: dict[str, dict[str, tuple[float, ...]]] = field(default_factory=lambda: {"hacs3": {}})
     seeds: int = 1
     policy: str = "scripted"
+    policy_options: tuple[tuple[str, Any], ...] = ()
 
 
 def derive_seed(base_key: str, index: int) -> int:
@@ -221,13 +222,34 @@ def load_batch_spec(path: str | Path) -> BatchSpec:
     seeds = data.get("seeds", 1)
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ConfigError(source, "seeds", f"expected a whole number >= 1, got {seeds!r}")
+    pol = data.get("policy", "scripted")
+    if isinstance(pol, str) and pol.endswith((".yaml", ".yml", ".json")):
+        pol = _relative_to(base, pol)
+    policy, options = _policy(pol, source)
     return BatchSpec(
         courses=_expand_courses(pats, source),
         riders=tuple(str(r) for r in riders),
         schemes=schemes,
         seeds=seeds,
-        policy=str(data.get("policy", "scripted")),
+        policy=policy,
+        policy_options=options,
     )
+
+
+def _policy(value: Any, source: str) -> tuple[str, tuple[tuple[str, Any], ...]]:
+    """``policy: NAME``, ``policy: FILE.yaml`` or ``policy: {name: NAME, option: value...}``."""
+    from pure_courses.runner import load_policy_spec
+
+    if isinstance(value, str):
+        name, options = load_policy_spec(value)
+        return name, tuple(sorted(options.items()))
+    if isinstance(value, dict) and isinstance(value.get("name"), str):
+
+        def frozen(v):
+            return tuple(frozen(x) for x in v) if isinstance(v, list) else v
+
+        return value["name"], tuple(sorted((k, frozen(v)) for k, v in value.items() if k != "name"))
+    raise ConfigError(source, "policy", "expected a policy name or {name: NAME, options...}")
 
 
 def spec_from_options(
@@ -239,6 +261,7 @@ def spec_from_options(
     policy: str = "scripted",
 ) -> BatchSpec:
     """A spec from CLI options; ``--sweep`` applies to every listed scheme that uses it."""
+    policy_name, policy_options = _policy(policy, "--policy")
     grids = dict(parse_sweep(s) for s in (sweeps or []))
     names = schemes or ["hacs3"]
     out = {}
@@ -260,7 +283,8 @@ def spec_from_options(
         riders=tuple(riders or ["nominal"]),
         schemes=out,
         seeds=seeds,
-        policy=policy,
+        policy=policy_name,
+        policy_options=policy_options,
     )
 
 
@@ -275,8 +299,11 @@ def expand(spec: BatchSpec) -> list[RunSpec]:
                     sens = tuple(zip(names, values, strict=True))
                     base = RunSpec(course, rider, scheme, sens, 0, spec.policy).key
                     for i in range(spec.seeds):
+                        seed = derive_seed(base, i)
                         runs.append(
-                            RunSpec(course, rider, scheme, sens, derive_seed(base, i), spec.policy)
+                            RunSpec(
+                                course, rider, scheme, sens, seed, spec.policy, spec.policy_options
+                            )
                         )
     return runs
 
@@ -319,7 +346,7 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
         infractions=len(card.infractions),
         **{k: sens.get(k, "") for k in SENSITIVITY_KEYS},
         **card.counts(),
-        **{k: v for k, v in card.metrics.items() if k in COLUMNS},
+        **{k: v for k, v in card.metrics.items() if k in COLUMNS and k != "time_s"},
     )
     row.update({k: ("" if v is None else v) for k, v in row.items() if v is None})
     return row

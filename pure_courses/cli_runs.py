@@ -180,19 +180,19 @@ def _run(args: argparse.Namespace) -> int:
 
     from pure_courses.report import print_card
     from pure_courses.rider import load_profile
-    from pure_courses.runner import build_simulation, resolve_course
+    from pure_courses.runner import build_simulation, load_policy_spec, resolve_course
     from pure_courses.scoring import ScoreKeeper
 
     course = resolve_course(args.course)
     profile = load_profile(args.rider)
     sens = sensitivities_from(args)
-    options = {}
-    if args.policy == "keyboard":
+    policy, options = load_policy_spec(args.policy)
+    if policy == "keyboard":
         if not args.key_script:
             raise PureCoursesError("--policy keyboard needs --key-script FILE when run headless")
         options["key_script"] = args.key_script
-    sim = build_simulation(course, profile, args.scheme, sens, args.seed, args.policy, options)
-    keeper = ScoreKeeper.for_simulation(sim, {"policy": args.policy})
+    sim = build_simulation(course, profile, args.scheme, sens, args.seed, policy, options)
+    keeper = ScoreKeeper.for_simulation(sim, {"policy": policy})
     sim.add_observer(keeper)
     sink = None
     if args.record:

@@ -52,6 +52,34 @@ class RunSpec:
         return f"{Path(self.course).stem}|{Path(self.rider).stem}|{self.scheme}|{sens}|seed={self.seed}"
 
 
+def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
+    """``NAME`` or a YAML/JSON policy file ``{name: NAME, option: value...}`` -> (name, options).
+
+    Lists in the options become tuples (so a run spec stays hashable).
+    """
+    if not text.endswith((".yaml", ".yml", ".json")):
+        return text, {}
+    import yaml
+
+    from pure_courses.errors import ConfigError
+
+    try:
+        data = yaml.safe_load(Path(text).read_text())
+    except OSError as exc:
+        raise ConfigError(text, "", f"cannot read policy file ({exc.strerror})") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(text, "", f"invalid YAML: {' '.join(str(exc).split())}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("name"), str):
+        raise ConfigError(
+            text, "name", "a policy file is a mapping with the policy's name and its options"
+        )
+
+    def frozen(v):
+        return tuple(frozen(x) for x in v) if isinstance(v, list) else v
+
+    return data["name"], {k: frozen(v) for k, v in data.items() if k != "name"}
+
+
 def build_simulation(
     course: Course,
     profile: RiderProfile,
