@@ -17,7 +17,6 @@ them into the hip torques and the twist, as a body would:
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 from pure_courses.model.params import BallbotParams
@@ -76,6 +75,7 @@ class TorsoLayer:
     __slots__ = (
         "_buf",
         "_dt",
+        "_head",
         "delta",
         "delta_dot",
         "desired",
@@ -95,9 +95,9 @@ class TorsoLayer:
 
     def reset(self) -> None:
         n = max(0, round(self.params.delay_s / self._dt))
-        self._buf: deque[tuple[float, float, float]] = deque(
-            [(0.0, 0.0, 0.0)] * (n + 1), maxlen=n + 1
-        )
+        # Ring buffer of the last n + 1 targets: the oldest is what the muscles act on now.
+        self._buf: list[tuple[float, float, float]] = [(0.0, 0.0, 0.0)] * (n + 1)
+        self._head = 0
         self.desired = (0.0, 0.0, 0.0)
         self.ref_f = self.ref_l = 0.0
         self.delta = self.delta_dot = 0.0
@@ -131,8 +131,10 @@ class TorsoLayer:
         states ``x = [phi, theta, zeta, phi_dot, theta_dot, zeta_dot]``; updates the twist."""
         p = self.params
         buf = self._buf
-        buf.append(self.desired)
-        lean_f, lean_l, twist = buf[0]  # the targets as they were one reaction delay ago
+        head = self._head
+        buf[head] = self.desired
+        head = self._head = (head + 1) % len(buf)
+        lean_f, lean_l, twist = buf[head]  # the targets as they were one reaction delay ago
         step = p.lean_rate_max * self._dt
         lo_f, hi_f = p.sagittal_range
         lo_l, hi_l = p.frontal_range
