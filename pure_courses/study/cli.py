@@ -1,0 +1,188 @@
+"""Command line of the study: ``pure-courses study braking [options]`` (SPEC §14).
+
+The top-level CLI registers it with :func:`add_parser`; the handler :func:`run_braking` takes the
+parsed arguments and returns the exit code. Bad arguments raise
+:class:`~pure_courses.study.options.StudyError` (a :class:`~pure_courses.errors.PureCoursesError`),
+which the top-level CLI prints as one line with exit code 2. CasADi is imported only when a study
+runs, so registering the command costs nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from pure_courses.study.options import STUDY_SCHEMES, StudyError, parse_grid, parse_schemes
+
+__all__ = ["add_parser", "run_braking"]
+
+_EPILOG = """\
+examples:
+  pure-courses study braking                                   the 33 conditions, nominal rider
+  pure-courses study braking --schemes hacs1 --grid 0:1:0.25   one scheme, five sensitivities
+  pure-courses study braking --rider mwcu-novice --out out/mwcu
+
+Writes DIR/conditions.csv (one row per scheme x sensitivity), DIR/table.md (best condition per
+scheme next to the published values, with ratios to HICS-1's best) and DIR/sweep.png.
+Infeasible conditions are rows (feasible = False, failed = cruise | stop), not errors.
+"""
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add ``study`` (with its ``braking`` subcommand) to the top-level ``subparsers``.
+
+    Each leaf sets ``func``: ``study braking`` runs :func:`run_braking`; a bare ``study``
+    prints its help and returns 2.
+    """
+    study = subparsers.add_parser(
+        "study",
+        help="optimisation studies (braking: SPEC §14)",
+        description="Optimisation studies of the rider–ballbot system.",
+    )
+    study.set_defaults(func=lambda args: _print_help(study))
+    sub = study.add_subparsers(dest="study_command", metavar="STUDY")
+    p = sub.add_parser(
+        "braking",
+        help="optimal braking from 1.4 m/s per scheme and sensitivity (direct collocation)",
+        description="Braking study: for each scheme and sensitivity, the rider's hip-torque "
+        "trajectory that stops the device from a steady cruise with the least braking effort "
+        "J, under the fixed controller (CasADi + IPOPT).",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--schemes",
+        default=",".join(STUDY_SCHEMES),
+        help=f"comma list of schemes (default: {','.join(STUDY_SCHEMES)})",
+    )
+    p.add_argument(
+        "--grid",
+        default="0:1:0.1",
+        help="sensitivities: START:STOP:STEP (inclusive) or a comma list (default: 0:1:0.1)",
+    )
+    p.add_argument(
+        "--rider", default="nominal", metavar="PROFILE", help="rider profile name or YAML file"
+    )
+    p.add_argument(
+        "--out", default="study-braking", metavar="DIR", help="output directory (created)"
+    )
+    p.add_argument(
+        "--nodes-per-second",
+        type=float,
+        default=20.0,
+        metavar="N",
+        help="collocation intervals per second of the 6 s time bound (default: 20)",
+    )
+    p.add_argument(
+        "--collocation",
+        default="trapezoidal",
+        help="trapezoidal (default) or hermite-simpson",
+    )
+    p.add_argument(
+        "--jobs", type=int, default=None, help="worker processes (default: up to 2 cores)"
+    )
+    p.add_argument(
+        "--hip-torque-limit",
+        type=float,
+        default=None,
+        metavar="NM",
+        help="override the hip-torque bound [N m] (default: the profile's max torque)",
+    )
+    p.add_argument("--no-plot", action="store_true", help="skip sweep.png")
+    p.add_argument("--quiet", action="store_true", help="print only the summary")
+    p.set_defaults(func=run_braking)
+    return p
+
+
+def _print_help(parser: argparse.ArgumentParser) -> int:
+    parser.print_help(sys.stderr)
+    return 2
+
+
+def _check_options(args: argparse.Namespace) -> None:
+    if not (math.isfinite(args.nodes_per_second) and args.nodes_per_second > 0):
+        raise StudyError(f"--nodes-per-second must be > 0, got {args.nodes_per_second:g}")
+    if args.collocation not in ("trapezoidal", "hermite-simpson"):
+        raise StudyError(
+            f"--collocation: unknown {args.collocation!r}; valid: trapezoidal, hermite-simpson"
+        )
+    if args.jobs is not None and args.jobs < 1:
+        raise StudyError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.hip_torque_limit is not None and not args.hip_torque_limit > 0:
+        raise StudyError(f"--hip-torque-limit must be > 0 N m, got {args.hip_torque_limit:g}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise StudyError(f"--out {args.out}: exists and is not a directory")
+
+
+def run_braking(args: argparse.Namespace) -> int:
+    """Run ``study braking``: check the arguments, solve, print progress and a summary, and
+    write ``conditions.csv``, ``table.md`` and ``sweep.png`` into ``--out``. Returns 0."""
+    schemes = parse_schemes(args.schemes)
+    grid = parse_grid(args.grid)
+    _check_options(args)
+    from pure_courses.rider import load_profile
+
+    profile = load_profile(args.rider)
+    try:
+        from pure_courses.study import braking, report
+    except ModuleNotFoundError as err:
+        if err.name != "casadi":
+            raise
+        raise StudyError(
+            "the braking study needs CasADi: pip install 'pure-courses[study]'"
+        ) from None
+    config = braking.StudyConfig(
+        nodes_per_second=args.nodes_per_second,
+        collocation=args.collocation,
+        hip_torque_max_nm=args.hip_torque_limit,
+    )
+    total = len(schemes) * len(grid)
+    done = 0
+    out = sys.stdout
+
+    def progress(res: braking.ConditionResult) -> None:
+        nonlocal done
+        done += 1
+        if args.quiet:
+            return
+        if res.feasible:
+            text = (
+                f"J {res.J:.4f}  ROM {res.rom_deg:4.1f} deg  |tau_p| {res.max_tau_p_nm:4.1f} N m"
+                f"  {res.braking_distance_m:.2f} m  {res.braking_time_s:.2f} s"
+            )
+        else:
+            text = f"infeasible: cannot {res.failed} ({res.reason})"
+        print(
+            f"[{done:>{len(str(total))}}/{total}] {res.scheme:<5} {res.nu:4.2f}  {text}"
+            f"  ({res.solve_time_s:.2f} s)",
+            file=out,
+            flush=True,
+        )
+
+    if not args.quiet:
+        print(
+            f"braking study: {', '.join(schemes)} x {len(grid)} sensitivities, rider "
+            f"{profile.name}, {config.collocation} N = {config.intervals}",
+            file=out,
+            flush=True,
+        )
+    study = braking.run_study(schemes, grid, profile, config, jobs=args.jobs, progress=progress)
+    paths = report.write_outputs(study, args.out, plot=not args.no_plot)
+    print(f"{total} conditions in {study.wall_time_s:.1f} s; best per scheme:", file=out)
+    for s in study.schemes:
+        best = study.best(s)
+        bad = sum(not r.feasible for r in study.for_scheme(s))
+        if best is None:
+            print(f"  {s:<5} no feasible condition", file=out)
+            continue
+        print(
+            f"  {s:<5} nu {best.nu:g}: J {best.J:.4f}, ROM {best.rom_deg:.1f} deg, |tau_p| "
+            f"{best.max_tau_p_nm:.1f} N m, {best.braking_distance_m:.2f} m in "
+            f"{best.braking_time_s:.2f} s" + (f"  ({bad} infeasible)" if bad else ""),
+            file=out,
+        )
+    print("wrote " + ", ".join(str(p) for p in paths), file=out)
+    return 0
