@@ -97,6 +97,7 @@ class ClosedLoop:
         self.torso = TorsoLayer(TorsoParams.from_profile(profile, self.params), cfg.dt)
         self.sensors = Sensors(cfg.sensors, cfg.dt, seed=seed)
         self.tau_p_ref = profile.tau_p_ref_nm
+        self.track_position = True  # dead reckoning; a world that owns the position turns it off
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -250,15 +251,16 @@ class ClosedLoop:
         cfg = self.config
         dt = cfg.dt
         torso = self.torso
-        torso.set_targets(lean_f, lean_l, twist)
-        tau_R_f, tau_R_l = torso.update(self.x_f, self.x_l)
+        x_f, x_l = self.x_f, self.x_l
+        torso.desired = (lean_f, lean_l, twist)
+        tau_R_f, tau_R_l = torso.update(x_f, x_l)
         sens = self.sensors
-        sens.read(
-            self.t, self.x_f, self.x_l, self.psi, self.psi_dot, torso.delta, -tau_R_f, -tau_R_l
-        )
+        sens.read(self.t, x_f, x_l, self.psi, self.psi_dot, torso.delta, -tau_R_f, -tau_R_l)
         ref = self.tau_p_ref
-        tt_f = max(-1.0, min(1.0, sens.tau_p_f / ref))
-        tt_l = max(-1.0, min(1.0, sens.tau_p_l / ref))
+        tt_f = sens.tau_p_f / ref
+        tt_f = 1.0 if tt_f > 1.0 else (-1.0 if tt_f < -1.0 else tt_f)
+        tt_l = sens.tau_p_l / ref
+        tt_l = 1.0 if tt_l > 1.0 else (-1.0 if tt_l < -1.0 else tt_l)
         saturated = self.sat_scale < 1.0
         cmd_f = self.plane_f.update(sens.theta_f, sens.theta_dot_f, sens.phi_dot_f, tt_f, saturated)
         cmd_l = self.plane_l.update(sens.theta_l, sens.theta_dot_l, sens.phi_dot_l, tt_l, saturated)
@@ -268,22 +270,24 @@ class ClosedLoop:
         )
         self.tau_f, self.tau_l, self.tau_z = tau_f, tau_l, tau_z
         self.f_ext_f, self.f_ext_l = f_ext_f, f_ext_l
-        phi_f0, phi_l0, psi0 = self.x_f[0], self.x_l[0], self.psi
+        psi0 = self.psi
         if wall_normal is None:
             step = self.model.step
-            self.x_f = step(self.x_f, tau_f, tau_R_f, f_ext_f, dt, cfg.substeps, cfg.integrator)
-            self.x_l = step(self.x_l, tau_l, tau_R_l, f_ext_l, dt, cfg.substeps, cfg.integrator)
+            sub, method = cfg.substeps, cfg.integrator
+            self.x_f = step(x_f, tau_f, tau_R_f, f_ext_f, dt, sub, method)
+            self.x_l = step(x_l, tau_l, tau_R_l, f_ext_l, dt, sub, method)
         else:
             self._step_against_wall(tau_f, tau_l, tau_R_f, tau_R_l, wall_normal)
-            c0, s0 = math.cos(self.psi), math.sin(self.psi)
+            c0, s0 = math.cos(psi0), math.sin(psi0)
             n_f, n_l = wall_normal
             self.stop_into(c0 * n_f - s0 * n_l, s0 * n_f + c0 * n_l)
-        self.psi, self.psi_dot = self.yaw_model.step(self.psi, self.psi_dot, tau_z, dt)
-        # Dead-reckon the ball centre in the world with the mid-period heading.
-        mid = 0.5 * (psi0 + self.psi)
-        c, s = math.cos(mid), math.sin(mid)
-        ds_f = self.r * (self.x_f[0] - phi_f0)
-        ds_l = self.r * (self.x_l[0] - phi_l0)
-        self.pos_x += c * ds_f - s * ds_l
-        self.pos_y += s * ds_f + c * ds_l
+        self.psi, self.psi_dot = self.yaw_model.step(psi0, self.psi_dot, tau_z, dt)
+        if self.track_position:
+            # Dead-reckon the ball centre in the world with the mid-period heading.
+            mid = 0.5 * (psi0 + self.psi)
+            c, s = math.cos(mid), math.sin(mid)
+            ds_f = self.r * (self.x_f[0] - x_f[0])
+            ds_l = self.r * (self.x_l[0] - x_l[0])
+            self.pos_x += c * ds_f - s * ds_l
+            self.pos_y += s * ds_f + c * ds_l
         self.t += dt

@@ -47,6 +47,7 @@ INFRACTION_EVENTS = {
     "timeout": "timeout",
 }
 PENALISED = ("tape_crossing", "wall_contact", "projected_hit", "missed_checkpoint")
+ROUTE_EVERY = 4  # frames between route projections (lateral error, progress): 50 Hz at 200 Hz
 
 # Units of every metric, for the README table and the terminal card.
 METRIC_UNITS = {
@@ -193,6 +194,7 @@ class ScoreKeeper:
         self.max_speed = 0.0
         self.min_clearance = math.inf
         self.lat2_sum = 0.0
+        self.n_lat = 0
         self.progress = 0.0
         self.max_tilt = 0.0
         self.lean = [math.inf, -math.inf, math.inf, -math.inf]  # sag min/max, front min/max
@@ -224,9 +226,11 @@ class ScoreKeeper:
         self.speed_sum += f.speed
         self.max_speed = max(self.max_speed, f.speed)
         self.min_clearance = min(self.min_clearance, f.clearance)
-        s, d = _closest_on_route(self._route, x, y)
-        self.progress = max(self.progress, s)
-        self.lat2_sum += d * d
+        if self.n % ROUTE_EVERY == 1:  # the route geometry at 50 Hz is plenty
+            s, d = _closest_on_route(self._route, x, y)
+            self.progress = max(self.progress, s)
+            self.lat2_sum += d * d
+            self.n_lat += 1
         self.max_tilt = max(self.max_tilt, abs(f.plane_f[1]), abs(f.plane_l[1]))
         lean = self.lean
         zf, zl = f.plane_f[2], f.plane_l[2]
@@ -267,6 +271,8 @@ class ScoreKeeper:
     def finish(self, reason: str, completed: bool) -> ScoreCard:
         """Build the card (also usable without a Simulation, after feeding frames)."""
         course = self.course
+        if self.prev is not None:  # the last position counts for progress
+            self.progress = max(self.progress, _closest_on_route(self._route, *self.prev[1:3])[0])
         infractions = list(self.infractions)
         if reason != "request":  # a run stopped on request is not judged on its gates
             for i, (a, b) in enumerate(course.checkpoints):
@@ -290,7 +296,7 @@ class ScoreKeeper:
             "mean_speed_mps": self.speed_sum / self.n if self.n else 0.0,
             "max_speed_mps": self.max_speed,
             "min_clearance_m": self.min_clearance if self.n else None,
-            "route_rms_lateral_m": math.sqrt(self.lat2_sum / self.n) if self.n else None,
+            "route_rms_lateral_m": math.sqrt(self.lat2_sum / self.n_lat) if self.n_lat else None,
             "max_tilt_deg": rad(self.max_tilt),
             "torso_rom_deg": rad(self.lean[1] - self.lean[0]) if self.n else 0.0,
             "torso_rom_frontal_deg": rad(self.lean[3] - self.lean[2]) if self.n else 0.0,

@@ -168,6 +168,7 @@ class Simulation:
             sensors=cfg.sensors,
         )
         self.loop = ClosedLoop(profile, scheme, sensitivities, loop_cfg, seed=self.seed)
+        self.loop.track_position = False  # pymunk owns the position
         # The pymunk body carries the ball's effective mass for a push at the shroud, so the
         # impulse that stops it is the one that stops the ball in the planar dynamics.
         m_eff = self.loop.model.wall_effective_mass()
