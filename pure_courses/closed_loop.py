@@ -106,6 +106,7 @@ class ClosedLoop:
     ) -> None:
         """Upright rest at world position ``(x, y)`` [m] and ``heading`` [rad]."""
         self.t = 0.0
+        self._steps = 0
         self.x_f = (0.0, tilt_f, 0.0, 0.0, 0.0, 0.0)
         self.x_l = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         self.psi = heading
@@ -290,4 +291,5 @@ class ClosedLoop:
             ds_l = self.r * (self.x_l[0] - x_l[0])
             self.pos_x += c * ds_f - s * ds_l
             self.pos_y += s * ds_f + c * ds_l
-        self.t += dt
+        self._steps += 1
+        self.t = self._steps * dt  # exact multiples of dt, no running sum

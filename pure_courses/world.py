@@ -229,6 +229,8 @@ class World:
         self._v_cmd = (0.0, 0.0)
         self.space.reindex_shapes_for_body(self.body)
         self.t = t
+        self._t0 = t
+        self._steps = 0
         self._t_next = t
         self._jx = self._jy = self._nx = self._ny = 0.0
         self.force = (0.0, 0.0)
@@ -267,7 +269,8 @@ class World:
         unit normal from the device into the walls it touches (zero when it touches none).
         """
         dt = self.dt
-        t1 = self.t + dt
+        self._steps += 1
+        t1 = self._t0 + self._steps * dt  # exact multiples of dt, no running sum
         self._t_next = t1
         self.events = []
         for body, ob in zip(self.projected_bodies, self.course.projected_obstacles, strict=True):

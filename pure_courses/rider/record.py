@@ -1,0 +1,510 @@
+"""Recording a run's rider targets, with everything needed to reproduce it (SPEC.md §6.3).
+
+A :class:`Recorder` is a simulation observer. It keeps every policy decision — the desired
+``(lean_f, lean_l, twist)`` [rad] with the index of the control step it was taken at — and, from
+the simulation, the course file's text, the rider profile's text (or its YAML mapping), the
+scheme and its sensitivities, the seed, the loop configuration and the package version. It writes
+one JSON file (gzip-compressed when the name ends in ``.gz``); floats are written with Python's
+shortest round-trip repr, so the targets come back bit for bit.
+
+:func:`load_recording` reads such a file back (one-line errors for bad files) and
+:func:`simulation_from_recording` rebuilds the run with the ``replay`` policy
+(:class:`~pure_courses.rider.replay.ReplayPolicy`): the same course, profile, scheme, seed and
+version reproduce its frames exactly.
+
+File layout (format version 1)::
+
+    {"format": "pure-courses-recording", "format_version": 1, "package_version": "0.1.0",
+     "course": {"source": "courses/slalom.yaml", "text": "name: slalom ..."},
+     "profile": {"source": "rider_models/nominal.yaml", "text": "name: nominal ..."},
+     "scheme": "hacs3", "sensitivities": {"nu_p": 0.6, "nu_i": 0.1, "nu_z": 0.9},
+     "seed": 0, "sim_config": {...}, "policy": "scripted", "rider_every": 2,
+     "targets": {"step": [0, 2, ...], "lean_f": [...], "lean_l": [...], "twist": [...]},
+     "result": {"reason": "goal", "t": 19.05, "steps": 3810, "x": 2.0, "y": 13.7}}
+
+``course``/``profile`` carry ``"data"`` (the YAML mapping) instead of ``"text"`` when the object
+was not read from a file. Live changes of the sensitivities during a run are not recorded.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import gzip
+import itertools
+import json
+import typing
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import pure_courses
+from pure_courses.course import Course, parse_course
+from pure_courses.course.schema import load_yaml
+from pure_courses.errors import ConfigError
+from pure_courses.rider.profile import RiderProfile, parse_profile, profile_from_text
+
+if TYPE_CHECKING:  # the simulation sits above the rider layer: imported lazily at run time
+    from pure_courses.sim import Frame, RunResult, SimConfig, Simulation
+
+__all__ = [
+    "RECORDING_FORMAT",
+    "RECORDING_FORMAT_VERSION",
+    "Recorder",
+    "Recording",
+    "config_from_dict",
+    "load_recording",
+    "save_recording",
+    "simulation_from_recording",
+]
+
+RECORDING_FORMAT = "pure-courses-recording"
+RECORDING_FORMAT_VERSION = 1
+_REQUIRED = (
+    "format",
+    "format_version",
+    "package_version",
+    "course",
+    "profile",
+    "scheme",
+    "sensitivities",
+    "seed",
+    "sim_config",
+    "rider_every",
+    "targets",
+)
+_COLUMNS = ("step", "lean_f", "lean_l", "twist")
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A recorded run: its rider targets and what it ran with.
+
+    Attributes
+    ----------
+    steps : tuple of int
+        Control-step index of each policy decision.
+    targets : tuple of (float, float, float)
+        The decided ``(lean_f, lean_l, twist)`` [rad], one per entry of ``steps``.
+    course_source, course_text : str
+        Where the course came from and its YAML text (``course_data`` when there is no text).
+    profile_source, profile_text : str
+        Likewise for the rider profile.
+    scheme : str
+        Hands-free scheme name.
+    sensitivities : dict
+        The scheme's sensitivities and ``nu_z`` as they were at the start.
+    seed : int
+    sim_config : dict
+        :class:`~pure_courses.sim.SimConfig` as a mapping (:func:`config_from_dict`).
+    rider_every : int
+        Control steps per rider decision.
+    package_version : str
+        ``pure_courses.__version__`` of the recording run.
+    policy : str
+        Name of the policy that rode (informative).
+    result : dict or None
+        How the recorded run ended (reason, t, steps, x, y), if it ended.
+    """
+
+    steps: tuple[int, ...]
+    targets: tuple[tuple[float, float, float], ...]
+    course_source: str
+    course_text: str
+    profile_source: str
+    profile_text: str
+    scheme: str
+    sensitivities: dict[str, float]
+    seed: int
+    sim_config: dict[str, Any]
+    rider_every: int
+    package_version: str
+    policy: str = ""
+    result: dict[str, Any] | None = None
+    course_data: dict[str, Any] | None = None
+    profile_data: dict[str, Any] | None = None
+    source_path: str = field(default="<recording>", compare=False)
+
+    @property
+    def stop_time_s(self) -> float | None:
+        """``max_time`` [s] to replay a run that was ended on request (None otherwise), so that
+        ``simulation_from_recording(rec).run(max_time=rec.stop_time_s)`` ends where it did."""
+        if self.result and self.result.get("reason") == "request":
+            return float(self.result["t"])
+        return None
+
+    def course(self) -> Course:
+        """The recorded course, parsed again (its own one-line errors on a bad text)."""
+        label = f"{self.source_path} [course {self.course_source}]"
+        if self.course_text:
+            data = load_yaml(self.course_text, label)
+            return parse_course(data, label, self.course_text)
+        return parse_course(self.course_data or {}, label)
+
+    def profile(self) -> RiderProfile:
+        """The recorded rider profile, parsed again."""
+        label = f"{self.source_path} [profile {self.profile_source}]"
+        if self.profile_text:
+            return profile_from_text(self.profile_text, label)
+        return parse_profile(self.profile_data or {}, source=label)
+
+    def config(self) -> SimConfig:
+        """The recorded :class:`~pure_courses.sim.SimConfig`."""
+        from pure_courses.sim import SimConfig
+
+        return config_from_dict(SimConfig, self.sim_config, self.source_path)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document (see the module docstring)."""
+        course: dict[str, Any] = {"source": self.course_source}
+        if self.course_text:
+            course["text"] = self.course_text
+        else:
+            course["data"] = self.course_data
+        profile: dict[str, Any] = {"source": self.profile_source}
+        if self.profile_text:
+            profile["text"] = self.profile_text
+        else:
+            profile["data"] = self.profile_data
+        return {
+            "format": RECORDING_FORMAT,
+            "format_version": RECORDING_FORMAT_VERSION,
+            "package_version": self.package_version,
+            "course": course,
+            "profile": profile,
+            "scheme": self.scheme,
+            "sensitivities": dict(self.sensitivities),
+            "seed": self.seed,
+            "sim_config": self.sim_config,
+            "policy": self.policy,
+            "rider_every": self.rider_every,
+            "targets": {
+                "step": list(self.steps),
+                "lean_f": [v[0] for v in self.targets],
+                "lean_l": [v[1] for v in self.targets],
+                "twist": [v[2] for v in self.targets],
+            },
+            "result": self.result,
+        }
+
+
+def config_from_dict(cls: type, data: Any, source: str = "<recording>", key: str = "sim_config"):
+    """Rebuild a (nested, frozen) configuration dataclass from :func:`dataclasses.asdict` output.
+
+    Raises
+    ------
+    ConfigError
+        On unknown keys or a value that is not a mapping where a dataclass is expected.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(source, key, f"expected a mapping for {cls.__name__}")
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    values: dict[str, Any] = {}
+    for name, value in data.items():
+        if name not in names:
+            raise ConfigError(
+                source, f"{key}.{name}", f"unknown key; valid: {', '.join(sorted(names))}"
+            )
+        kind = hints.get(name)
+        if dataclasses.is_dataclass(kind):
+            value = config_from_dict(kind, value, source, f"{key}.{name}")
+        values[name] = value
+    return cls(**values)
+
+
+class Recorder:
+    """Observer that records the rider's targets and the run's setup; writes one file.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        Where :meth:`on_end` writes the recording (``.gz`` compresses). Without a path nothing
+        is written; use :attr:`recording` or :meth:`save`.
+
+    Notes
+    -----
+    Register it with ``sim.add_observer(recorder)`` before ``sim.run()``; a front end that calls
+    ``sim.step()`` itself calls :meth:`attach` instead. A restart (``sim.reset()``) starts a new
+    timeline: the first frame of a run has ``step == 1``.
+
+    Examples
+    --------
+    >>> from pure_courses.course import load_course
+    >>> from pure_courses.paths import courses_dir
+    >>> from pure_courses.rider import make_policy, nominal_profile
+    >>> from pure_courses.sim import Simulation
+    >>> sim = Simulation(load_course(courses_dir() / "sideways.yaml"), nominal_profile(),
+    ...                  make_policy("scripted"))
+    >>> rec = Recorder()
+    >>> sim.add_observer(rec)
+    >>> result = sim.run(max_time=1.0)
+    >>> len(rec.recording.steps), rec.recording.steps[:3]
+    (100, (0, 2, 4))
+    """
+
+    def __init__(self, path: str | Path | None = None):
+        self.path = Path(path) if path is not None else None
+        self._sim = None
+        self._meta: dict[str, Any] = {}
+        self._rider_every = 2
+        self.steps: list[int] = []
+        self.targets: list[tuple[float, float, float]] = []
+        self.result: dict[str, Any] | None = None
+
+    def attach(self, sim: Simulation) -> None:
+        """Observe ``sim`` and take its setup now (for front ends that step it themselves)."""
+        sim.add_observer(self)
+        self.on_start(sim)
+
+    # ------------------------------------------------------------------ observer
+    def on_start(self, sim: Simulation) -> None:
+        """Take the run's setup; a run starting from step 0 starts a new timeline."""
+        course: Course = sim.course
+        profile: RiderProfile = sim.profile
+        self._sim = sim
+        self._rider_every = sim.config.rider_every
+        self._meta = {
+            "course_source": str(course.source_path or "<string>"),
+            "course_text": course.source_text,
+            "course_data": None if course.source_text else course.to_dict(),
+            "profile_source": str(profile.source_path),
+            "profile_text": profile.source_text,
+            "profile_data": None if profile.source_text else profile.to_dict(),
+            "scheme": sim.loop.scheme_name,
+            "sensitivities": dict(sim.loop.sensitivities()),
+            "seed": int(sim.seed),
+            "sim_config": dataclasses.asdict(sim.config),
+            "rider_every": self._rider_every,
+            "package_version": pure_courses.__version__,
+            "policy": getattr(sim.policy, "name", "") or type(sim.policy).__name__,
+        }
+        if sim.step_index == 0:
+            self.steps.clear()
+            self.targets.clear()
+            self.result = None
+
+    def on_frame(self, frame: Frame) -> None:
+        """Keep the decision of a rider tick (frames come after the step they describe)."""
+        if frame.step == 1 and self.steps:  # the simulation restarted
+            self.steps.clear()
+            self.targets.clear()
+            self.result = None
+        decided_at = frame.step - 1  # the frame comes after the step the decision started
+        if decided_at % self._rider_every == 0:
+            lean_f, lean_l, twist = frame.target
+            self.steps.append(decided_at)
+            self.targets.append((float(lean_f), float(lean_l), float(twist)))
+
+    def on_end(self, sim: Simulation, result: RunResult) -> None:
+        """Keep how the run ended and write the file (when the recorder has a path)."""
+        if result is None:  # a front end ended without a result
+            self.result = None
+            if self.path is not None:
+                self.save(self.path)
+            return
+        self.result = {
+            "reason": result.reason,
+            "t": result.t,
+            "steps": result.steps,
+            "x": result.x,
+            "y": result.y,
+        }
+        if self.path is not None:
+            self.save(self.path)
+
+    # ------------------------------------------------------------------ output
+    @property
+    def recording(self) -> Recording:
+        """What has been recorded so far."""
+        if not self._meta:
+            raise RuntimeError("the recorder has not seen a run start (add it before sim.run())")
+        return Recording(
+            steps=tuple(self.steps),
+            targets=tuple(self.targets),
+            result=self.result,
+            source_path=str(self.path or "<recording>"),
+            **self._meta,
+        )
+
+    def save(self, path: str | Path | None = None) -> Path:
+        """Write the recording to ``path`` (default: the recorder's path); returns the path."""
+        target = Path(path) if path is not None else self.path
+        if target is None:
+            raise ValueError("no path to save the recording to")
+        save_recording(self.recording, target)
+        return target
+
+
+def save_recording(recording: Recording, path: str | Path) -> None:
+    """Write ``recording`` as JSON to ``path`` (gzip when it ends in ``.gz``)."""
+    path = Path(path)
+    text = json.dumps(recording.to_dict(), separators=(",", ":"))
+    if path.suffix == ".gz":
+        with gzip.open(path, "wt", encoding="utf-8") as fh:
+            fh.write(text)
+    else:
+        path.write_text(text, encoding="utf-8")
+
+
+def _read_document(path: Path) -> Any:
+    source = str(path)
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ConfigError(source, "", "no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(source, "", "is a directory, not a recording") from None
+    except OSError as err:
+        raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None
+    if raw[:2] == b"\x1f\x8b":
+        try:
+            raw = gzip.decompress(raw)
+        except (OSError, EOFError) as err:
+            raise ConfigError(source, "", f"broken gzip data: {err}") from None
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ConfigError(source, "", "not a pure-courses recording (not UTF-8 JSON)") from None
+    except json.JSONDecodeError as err:
+        raise ConfigError(
+            source,
+            "",
+            f"not a pure-courses recording (invalid JSON at line {err.lineno}: {err.msg})",
+        ) from None
+
+
+def _check(cond: bool, source: str, key: str, message: str) -> None:
+    if not cond:
+        raise ConfigError(source, key, message)
+
+
+def _number(x: Any) -> bool:
+    return isinstance(x, int | float) and not isinstance(x, bool)
+
+
+def load_recording(path: str | Path) -> Recording:
+    """Read a recording written by :class:`Recorder`.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file, the key and the fault: missing file, not JSON, another
+        format, missing keys, columns of different lengths or non-numeric targets.
+    """
+    path = Path(path)
+    source = str(path)
+    doc = _read_document(path)
+    _check(isinstance(doc, dict), source, "", "not a pure-courses recording (expected an object)")
+    _check(
+        doc.get("format") == RECORDING_FORMAT,
+        source,
+        "format",
+        f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})",
+    )
+    for key in _REQUIRED:
+        _check(key in doc, source, key, "missing required key")
+    version = doc["format_version"]
+    _check(
+        version == RECORDING_FORMAT_VERSION,
+        source,
+        "format_version",
+        f"unsupported version {version!r}; this reader knows {RECORDING_FORMAT_VERSION}",
+    )
+    parts = {}
+    for part in ("course", "profile"):
+        value = doc[part]
+        _check(isinstance(value, dict), source, part, "expected a mapping with source, text")
+        has_text = isinstance(value.get("text"), str) and value["text"]
+        has_data = isinstance(value.get("data"), dict)
+        _check(has_text or has_data, source, f"{part}.text", "missing (nor is there data)")
+        parts[part] = value
+    targets = doc["targets"]
+    _check(isinstance(targets, dict), source, "targets", "expected a mapping of columns")
+    for col in _COLUMNS:
+        _check(isinstance(targets.get(col), list), source, f"targets.{col}", "missing column")
+    n = len(targets["step"])
+    for col in _COLUMNS[1:]:
+        _check(
+            len(targets[col]) == n,
+            source,
+            f"targets.{col}",
+            f"has {len(targets[col])} entries but targets.step has {n}",
+        )
+        bad = next((i for i, v in enumerate(targets[col]) if not _number(v)), None)
+        _check(bad is None, source, f"targets.{col}[{bad}]", "expected a number")
+    steps = targets["step"]
+    bad = next((i for i, v in enumerate(steps) if not isinstance(v, int) or v < 0), None)
+    _check(bad is None, source, f"targets.step[{bad}]", "expected a step index >= 0")
+    _check(
+        all(a < b for a, b in itertools.pairwise(steps)),
+        source,
+        "targets.step",
+        "step indices must increase",
+    )
+    every = doc["rider_every"]
+    _check(isinstance(every, int) and every >= 1, source, "rider_every", "expected an int >= 1")
+    sens = doc["sensitivities"]
+    _check(
+        isinstance(sens, dict) and all(_number(v) for v in sens.values()),
+        source,
+        "sensitivities",
+        "expected a mapping of numbers",
+    )
+    _check(isinstance(doc["scheme"], str), source, "scheme", "expected a scheme name")
+    _check(isinstance(doc["seed"], int), source, "seed", "expected an integer")
+    _check(isinstance(doc["sim_config"], dict), source, "sim_config", "expected a mapping")
+    course, profile = parts["course"], parts["profile"]
+    return Recording(
+        steps=tuple(steps),
+        targets=tuple(
+            (float(a), float(b), float(c))
+            for a, b, c in zip(targets["lean_f"], targets["lean_l"], targets["twist"], strict=True)
+        ),
+        course_source=str(course.get("source", "")),
+        course_text=course.get("text") or "",
+        course_data=course.get("data"),
+        profile_source=str(profile.get("source", "")),
+        profile_text=profile.get("text") or "",
+        profile_data=profile.get("data"),
+        scheme=doc["scheme"],
+        sensitivities={k: float(v) for k, v in sens.items()},
+        seed=doc["seed"],
+        sim_config=doc["sim_config"],
+        rider_every=every,
+        package_version=str(doc["package_version"]),
+        policy=str(doc.get("policy", "")),
+        result=doc.get("result"),
+        source_path=source,
+    )
+
+
+def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
+    """Rebuild the recorded run as a :class:`~pure_courses.sim.Simulation` riding the ``replay``
+    policy: with the same package version its frames are those of the recorded run (a run that
+    was stopped on request: ``run(max_time=recording.stop_time_s)``).
+
+    A different package version gives a :class:`UserWarning` (the physics may have changed).
+    """
+    from pure_courses.rider.replay import ReplayPolicy
+    from pure_courses.sim import Simulation
+
+    rec = recording if isinstance(recording, Recording) else load_recording(recording)
+    if rec.package_version != pure_courses.__version__:
+        warnings.warn(
+            f"{rec.source_path}: recorded with pure-courses {rec.package_version}, replayed with "
+            f"{pure_courses.__version__}; the run may not reproduce exactly",
+            stacklevel=2,
+        )
+    config = rec.config()
+    if config.rider_every != rec.rider_every:
+        raise ConfigError(rec.source_path, "rider_every", "does not match sim_config's rates")
+    return Simulation(
+        rec.course(),
+        rec.profile(),
+        ReplayPolicy(rec),
+        rec.scheme,
+        sensitivities=dict(rec.sensitivities),
+        seed=rec.seed,
+        config=config,
+    )
