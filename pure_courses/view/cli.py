@@ -1,0 +1,148 @@
+"""The ``practice`` subcommand (argument parsing and wiring only; the loop is
+:mod:`pure_courses.view.practice`). pygame is imported by the handler, not here, so
+``pure-courses --help`` stays fast."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from pure_courses.errors import PureCoursesError
+
+__all__ = ["add_parser", "parse_size", "run_practice"]
+
+PRACTICE_EPILOG = """\
+keys (also on screen with H):
+  W/S or Up/Down     lean forward / back        A/D or Left/Right  lean left / right
+  Q/E                twist left / right (spin)  Tab                choose a sensitivity
+  + / -              raise / lower it by 0.05   P pause   R restart   Esc quit
+
+examples:
+  pure-courses practice slalom                          ride a shipped course in a window
+  pure-courses practice braking --rider mwcu-novice --scheme hacs1 --nu-p 0.4
+  pure-courses practice hallway-forward --headless --key-script keys.yaml --max-seconds 10
+  pure-courses practice projected-sweep --snapshot t=3:start.png --snapshot t=end:end.png
+
+A key script lists timed key downs/ups in simulated seconds:
+  [{t: 0.5, down: w}, {t: 3.0, up: w}, {t: 3.5, down: s}, {t: 5.0, up: s}]
+At the end (goal, fall, time limit, Esc) the score card is shown and printed.
+"""
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``1280x720`` → ``(1280, 720)`` (argparse type; at least 640×400)."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT like 1280x720, got {text!r}"
+        ) from None
+    if w < 640 or h < 400:
+        raise argparse.ArgumentTypeError(f"the window must be at least 640x400, got {w}x{h}")
+    return w, h
+
+
+def _positive_seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}") from None
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {value:g}")
+    return value
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Add ``practice COURSE ...`` to the ``pure-courses`` subcommands."""
+    from pure_courses.cli_runs import add_rider_options
+
+    p = sub.add_parser(
+        "practice",
+        help="ride a course with the keyboard in a real-time window",
+        description="Ride a course yourself: a real-time pygame window, the keyboard rider, a HUD\n"
+        "with speed, lean and twist gauges against the rider's range of motion, and live\n"
+        "adjustment of the scheme's sensitivities. --headless runs the same loop without a\n"
+        "display, as fast as it can, from a key script.",
+        epilog=PRACTICE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("course", metavar="COURSE", help="course file, or the name of a shipped course")
+    add_rider_options(p)
+    p.add_argument(
+        "--headless", action="store_true", help="no window: run the key script as fast as possible"
+    )
+    p.add_argument("--key-script", metavar="FILE", help="timed key downs/ups (YAML or JSON)")
+    p.add_argument(
+        "--max-seconds",
+        type=_positive_seconds,
+        metavar="S",
+        help="end the run after S simulated seconds (default: the course's time limit)",
+    )
+    p.add_argument("--json", metavar="OUT", help="write the score card as JSON at the end")
+    p.add_argument(
+        "--snapshot",
+        action="append",
+        default=[],
+        metavar="t=SECONDS:PATH",
+        help="save a PNG of the window at a simulated time, or t=end (repeatable)",
+    )
+    p.add_argument(
+        "--size", type=parse_size, default=(1280, 720), metavar="WxH", help="window size"
+    )
+    p.add_argument("--fps", type=float, default=60.0, help="window frames per second (default 60)")
+    p.add_argument(
+        "--record", metavar="OUT", help="record the rider's inputs and the setup for `replay`"
+    )
+    p.add_argument(
+        "--rerun", metavar="TARGET", help="PATH.rrd, spawn, or connect[=ADDR]: Rerun telemetry"
+    )
+    p.set_defaults(func=run_practice)
+
+
+def run_practice(args: argparse.Namespace) -> int:
+    """Build the simulation with the keyboard rider and ride it; 0 when the ride ends."""
+    from pure_courses.cli_runs import sensitivities_from
+    from pure_courses.rider import load_profile
+    from pure_courses.runner import build_simulation, resolve_course
+    from pure_courses.view.practice import PracticeSession
+    from pure_courses.view.snapshot import parse_snapshot_spec
+
+    if args.headless and not args.key_script:
+        raise PureCoursesError("--headless needs --key-script FILE (nobody is at the keyboard)")
+    if args.key_script and not Path(args.key_script).is_file():
+        raise PureCoursesError(f"--key-script: no such file: {args.key_script}")
+    if not 1.0 <= args.fps <= 240.0:
+        raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {args.fps:g}")
+    snapshots = [parse_snapshot_spec(s) for s in args.snapshot]
+    course = resolve_course(args.course)
+    profile = load_profile(args.rider)
+    options = {"key_script": args.key_script} if args.key_script else {}
+    sim = build_simulation(
+        course, profile, args.scheme, sensitivities_from(args), args.seed, "keyboard", options
+    )
+    session = PracticeSession(
+        sim,
+        headless=args.headless,
+        max_seconds=args.max_seconds,
+        fps=args.fps,
+        size=args.size,
+        snapshots=snapshots,
+        json_out=args.json,
+    )
+    # After the session's score keeper, so the card is ready when these see the run end.
+    if args.record:
+        from pure_courses.rider.record import Recorder
+
+        sim.add_observer(Recorder(args.record))
+        session.recording = True
+    if args.rerun:
+        from pure_courses.telemetry import attach_rerun
+
+        attach_rerun(
+            sim,
+            args.rerun,
+            name=f"practice · {course.name} · {profile.name}",
+            score_card=lambda: session.keeper.card,  # scored before the sink closes
+        )
+    session.run()
+    return 0

@@ -1,0 +1,353 @@
+"""Practice mode (SPEC.md §13): ride a course with the keyboard rider in a real-time pygame window.
+
+One loop serves the window and the headless mode. Each pass of :meth:`PracticeSession.tick`
+handles the queued pygame events (the session's keys, then the rider's), advances the simulation
+by the wall time that passed, and paints one frame::
+
+    render_hz   = 60    # [Hz] window frames (fps)
+    control_hz  = 200   # [Hz] simulation steps (sim.config), ~3.3 per window frame
+    rider_hz    = 100   # [Hz] the keyboard rider's decisions (sim.config)
+
+Wall time accumulates and the simulation takes ``floor(acc · control_hz)`` steps, so simulated time
+follows the clock; when a pass needs more than :data:`MAX_CATCH_UP_S` of steps the backlog is
+dropped (the HUD says the simulation is slower than real time) instead of spiralling. Headless, the
+same pass is fed a nominal ``1 / fps`` per pass and never waits or paints, so it runs as fast as
+the simulation can (with SDL's dummy video driver; the keyboard rider then plays its key script).
+
+Session keys: H help overlay, P pause, R restart, Esc quit, Tab (Shift+Tab) chooses which of the
+scheme's sensitivities +/- changes (by :data:`SENSITIVITY_STEP`, within [0, 1]); every other key
+goes to the rider. At the end (goal, fall, time limit, quit) the score card is shown on the screen
+and printed to the terminal.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import pygame
+
+from pure_courses.errors import PureCoursesError
+from pure_courses.scoring import ScoreCard, ScoreKeeper
+from pure_courses.view.card import card_lines, card_title
+from pure_courses.view.render import SIZE_PX, HudState, Renderer
+from pure_courses.view.snapshot import SnapshotRequest, due
+
+__all__ = ["MAX_CATCH_UP_S", "RENDER_HZ", "SENSITIVITY_STEP", "PracticeSession"]
+
+RENDER_HZ = 60.0  # [Hz] window frames
+MAX_CATCH_UP_S = 0.25  # [s] most simulated time one window frame may catch up
+SENSITIVITY_STEP = 0.05  # one press of +/-
+MESSAGE_S = 1.5  # [s] how long a message stays on the map
+
+_PLUS = {pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS}
+_MINUS = {pygame.K_MINUS, pygame.K_KP_MINUS, pygame.K_UNDERSCORE}
+
+
+def _notify(observers: Iterable[object], name: str, *args: Any) -> None:
+    for ob in observers:
+        fn = getattr(ob, name, None)
+        if fn is not None:
+            fn(*args)
+
+
+class PracticeSession:
+    """A practice ride: a simulation with a keyboard rider, a renderer, a score keeper and keys.
+
+    Parameters
+    ----------
+    sim : Simulation
+        Its policy receives the pygame key events (``policy.handle_event(event)``), as the keyboard
+        rider does; any policy works (the key events are then ignored).
+    headless : bool
+        No waiting and no painting (SDL's dummy driver): as fast as the simulation runs.
+    max_seconds : float, optional
+        End the run (reason ``request``) after this much simulated time [s].
+    fps : float
+        Window frames per second (also the headless pass length, ``1 / fps`` of simulated time).
+    size : (int, int)
+        Window size [px].
+    snapshots : iterable of SnapshotRequest
+        Moments to save as PNG: the window as painted (HUD, overlays); ``end`` requests show the
+        end screen with the score card.
+    json_out : path, optional
+        Where to write the score card as JSON at the end.
+    console : rich.console.Console, optional
+        Where to print the score card (default: standard output).
+
+    Notes
+    -----
+    The renderer (:attr:`renderer`) and the score keeper (:attr:`keeper`) are registered as
+    observers of ``sim``. Every observer of ``sim`` gets ``on_start`` when the ride opens and on
+    each restart, and ``on_end`` when an attempt ends (goal, fall, time limit, quit), so a recorder
+    or a Rerun sink sees each attempt as a run. The card's run information carries the
+    sensitivities the attempt ended with and its live changes (``sensitivity_changes``: time,
+    name, value). A recording keeps the sensitivities an attempt started with, so an attempt
+    changed live does not replay exactly; set :attr:`recording` to say so on screen.
+    """
+
+    def __init__(
+        self,
+        sim: Any,
+        *,
+        headless: bool = False,
+        max_seconds: float | None = None,
+        fps: float = RENDER_HZ,
+        size: tuple[int, int] = SIZE_PX,
+        snapshots: Iterable[SnapshotRequest] = (),
+        json_out: str | Path | None = None,
+        console: Any = None,
+    ):
+        self.sim = sim
+        self.headless = headless
+        self.fps = float(fps)
+        self.size = size
+        self.max_steps = None if max_seconds is None else round(max_seconds * sim.config.control_hz)
+        self.snapshots = list(snapshots)
+        self.json_out = None if json_out is None else Path(json_out)
+        self.console = console
+        self.renderer = Renderer.for_simulation(sim, size)
+        self.keeper = ScoreKeeper.for_simulation(sim, {"policy": getattr(sim.policy, "name", "")})
+        sim.add_observer(self.renderer)
+        sim.add_observer(self.keeper)
+        self.sensitivity_names = list(sim.loop.sensitivities())
+        self.selected = 0
+        self.paused = False
+        self.show_help = not headless
+        self.running = False
+        self.card: ScoreCard | None = None
+        self.cards: list[ScoreCard] = []  # one per finished attempt
+        self.surface: pygame.Surface | None = None
+        self._message, self._message_s = "", 0.0
+        self._acc_s = 0.0
+        self.lagging = False
+        self.changes: list[dict[str, float | str]] = []  # live sensitivity changes this attempt
+        self.recording = False  # a recorder listens: warn that live changes do not replay
+
+    # ------------------------------------------------------------------ state
+    @property
+    def finished(self) -> bool:
+        """Whether the current attempt has ended (the end screen is showing)."""
+        return self.card is not None
+
+    @property
+    def selected_name(self) -> str | None:
+        """The sensitivity that +/- changes."""
+        names = self.sensitivity_names
+        return names[self.selected % len(names)] if names else None
+
+    def hud(self) -> HudState:
+        """The HUD state now: scheme, sensitivities, selection, overlays."""
+        state = HudState.from_sim(
+            self.sim,
+            selected=self.selected_name,
+            paused=self.paused,
+            show_help=self.show_help,
+            message=self._message if self._message_s > 0.0 else "",
+            lagging=self.lagging,
+            interactive=True,
+        )
+        pressed = getattr(self.sim.policy, "pressed_names", None)
+        if pressed is not None:
+            state.held = tuple(pressed())
+        if self.card is not None:
+            state.card_title = card_title(self.card)
+            state.card_lines = tuple(card_lines(self.card))
+        return state
+
+    def say(self, text: str) -> None:
+        """Show ``text`` on the map for :data:`MESSAGE_S` seconds."""
+        self._message, self._message_s = text, MESSAGE_S
+
+    # ------------------------------------------------------------------ lifecycle
+    def open(self) -> None:
+        """Initialise pygame's display (the dummy driver when headless) and start the run."""
+        if self.headless:
+            os.environ["SDL_VIDEODRIVER"] = "dummy"
+        try:
+            pygame.display.init()
+            pygame.font.init()
+            if self.headless:
+                self.surface = pygame.Surface(self.size)
+            else:
+                self.surface = pygame.display.set_mode(self.size)
+                pygame.display.set_caption(f"PURE practice · {self.sim.course.name}")
+        except pygame.error as err:
+            raise PureCoursesError(
+                f"cannot open the practice window ({err}); on a machine without a display use "
+                "--headless --key-script FILE"
+            ) from None
+        pygame.key.set_repeat(0)
+        self.running = True
+        _notify(self.sim.observers, "on_start", self.sim)
+
+    def close(self) -> None:
+        """Close the window (pygame's display is shut down)."""
+        self.running = False
+        if not self.headless:
+            pygame.display.quit()
+
+    def restart(self) -> None:
+        """Back to the start: time, pose, torso, infractions, trail, score (the sensitivities as
+        adjusted are kept, so a rider can retry a setting)."""
+        self.sim.reset()
+        self.card = None
+        self.changes = []
+        self.paused = False
+        self._acc_s = 0.0
+        _notify(self.sim.observers, "on_start", self.sim)
+        self.say("restart")
+
+    def quit(self) -> None:
+        """End the ride; an attempt still running is ended (reason ``request``) and scored."""
+        if not self.finished:
+            self.sim.request_stop()
+            self._step(1)
+        self.running = False
+
+    # ------------------------------------------------------------------ keys
+    def handle_event(self, event: pygame.event.Event) -> None:
+        """Session keys first (Esc, H, P, R, Tab, +/-); everything else goes to the rider."""
+        if event.type == pygame.QUIT:
+            self.quit()
+            return
+        if event.type == pygame.WINDOWFOCUSLOST:  # keys released elsewhere would stay held
+            release = getattr(self.sim.policy, "release_all", None)
+            if release is not None:
+                release()
+            return
+        if event.type == pygame.KEYDOWN and self._session_key(event):
+            return
+        handler = getattr(self.sim.policy, "handle_event", None)
+        if handler is not None and handler(event) and event.type == pygame.KEYDOWN:
+            self.show_help = False  # the first riding key closes the help
+
+    def _session_key(self, event: pygame.event.Event) -> bool:
+        key = event.key
+        if key == pygame.K_ESCAPE:
+            self.quit()
+        elif key == pygame.K_h:
+            self.show_help = not self.show_help
+        elif key == pygame.K_p:
+            self.paused = not self.paused
+        elif key == pygame.K_r:
+            self.restart()
+        elif key == pygame.K_TAB and self.sensitivity_names:
+            back = bool(getattr(event, "mod", 0) & pygame.KMOD_SHIFT)
+            self.selected = (self.selected + (-1 if back else 1)) % len(self.sensitivity_names)
+            self.say(f"+/− now changes {self.selected_name}")
+        elif key in _PLUS:
+            self.adjust(+1)
+        elif key in _MINUS:
+            self.adjust(-1)
+        else:
+            return False
+        return True
+
+    def adjust(self, direction: int) -> float | None:
+        """Raise (``+1``) or lower (``-1``) the selected sensitivity by one step, within [0, 1];
+        the scheme uses it from the next step. Returns the new value."""
+        name = self.selected_name
+        if name is None:
+            return None
+        value = self.sim.loop.sensitivities()[name] + direction * SENSITIVITY_STEP
+        value = min(1.0, max(0.0, round(value, 6)))
+        self.sim.loop.set_sensitivities(**{name: value})
+        self.changes.append({"t": self.sim.t, "name": name, "value": value})
+        note = "  (this attempt's recording will not replay it)" if self.recording else ""
+        self.say(f"{name} = {value:.2f}{note}")
+        return value
+
+    # ------------------------------------------------------------------ the loop
+    def tick(self, wall_dt: float | None = None) -> None:
+        """One pass: handle queued events, advance by ``wall_dt`` [s] (default ``1 / fps``) of
+        simulated time unless paused or ended, save due snapshots, paint (not headless)."""
+        wall_dt = 1.0 / self.fps if wall_dt is None else wall_dt
+        for event in pygame.event.get():
+            self.handle_event(event)
+            if not self.running:
+                return
+        self._message_s = max(0.0, self._message_s - wall_dt)
+        if not (self.paused or self.finished):
+            hz = self.sim.config.control_hz
+            self._acc_s += wall_dt
+            self.lagging = self._acc_s > MAX_CATCH_UP_S
+            self._acc_s = min(self._acc_s, MAX_CATCH_UP_S)
+            n = math.floor(self._acc_s * hz + 1e-9)
+            self._acc_s -= n / hz
+            self._step(n)
+        self._snapshots()
+        if not self.headless:
+            self.draw()
+            pygame.display.flip()
+
+    def _step(self, n: int) -> None:
+        sim = self.sim
+        for _ in range(n):
+            if self.max_steps is not None and sim.step_index >= self.max_steps - 1:
+                sim.request_stop()
+            sim.step()
+            if sim.result is not None:
+                self._end()
+                return
+
+    def _end(self) -> None:
+        sim = self.sim
+        self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
+        self.keeper.run_info["sensitivity_changes"] = list(self.changes)
+        _notify(sim.observers, "on_end", sim, sim.result)
+        self.card = self.keeper.card
+        self.cards.append(self.card)
+        self._print_card()
+        if self.json_out is not None:
+            self.json_out.parent.mkdir(parents=True, exist_ok=True)
+            self.json_out.write_text(json.dumps(self.card.to_dict(), indent=2) + "\n")
+
+    def _print_card(self) -> None:
+        from pure_courses.report import print_card
+
+        print_card(self.card, self.console)
+
+    def draw(self, surface: pygame.Surface | None = None) -> pygame.Surface:
+        """Paint the current frame, HUD and overlays onto ``surface`` (default: the window)."""
+        surface = surface or self.surface
+        if surface is None:
+            surface = self.surface = pygame.Surface(self.size)
+        self.renderer.draw(surface, None, self.hud())
+        return surface
+
+    def _snapshots(self) -> None:
+        if not self.snapshots:
+            return
+        ready = due(self.snapshots, self.sim.t)
+        if self.finished:
+            ready += [r for r in self.snapshots if r.at_end]
+            self.snapshots = [r for r in self.snapshots if not r.at_end]
+        for request in ready:
+            self.renderer.snapshot(request.path, None, self.hud())
+
+    def run(self) -> ScoreCard | None:
+        """Ride until quit (window) or until the run ends (headless); returns the last card."""
+        if not self.running:
+            self.open()
+        clock = None if self.headless else pygame.time.Clock()
+        try:
+            while self.running:
+                wall_dt = None if clock is None else clock.tick(self.fps) / 1000.0
+                try:
+                    self.tick(wall_dt)
+                except KeyboardInterrupt:  # Ctrl+C in the terminal: end and score, like Esc
+                    self.quit()
+                if self.headless and self.finished:
+                    self.running = False
+            if self.card is not None:  # times the run never reached: the end screen
+                for request in self.snapshots:
+                    self.renderer.snapshot(request.path, None, self.hud())
+                self.snapshots.clear()
+        finally:
+            self.close()
+        return self.card

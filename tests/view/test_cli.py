@@ -1,0 +1,125 @@
+"""The ``practice`` command: its options, its one-line errors and a headless ride."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from pure_courses.errors import PureCoursesError
+from pure_courses.view.cli import add_parser, parse_size
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="pure-courses")
+    add_parser(p.add_subparsers())
+    return p
+
+
+def test_options_parse():
+    args = parser().parse_args(
+        ["practice", "braking", "--rider", "mwcu-novice", "--scheme", "hacs1", "--nu-p", "0.4",
+         "--headless", "--key-script", "k.yaml", "--max-seconds", "3", "--size", "1024x600",
+         "--snapshot", "t=1:a.png", "--snapshot", "t=end:b.png"]
+    )  # fmt: skip
+    assert args.course == "braking" and args.rider == "mwcu-novice"
+    assert args.scheme == "hacs1" and args.nu_p == 0.4 and args.headless
+    assert args.max_seconds == 3.0 and args.size == (1024, 600)
+    assert args.snapshot == ["t=1:a.png", "t=end:b.png"]
+    assert args.func.__name__ == "run_practice"
+
+
+@pytest.mark.parametrize("argv", [["--nu-p", "1.5"], ["--max-seconds", "0"], ["--size", "10x10"]])
+def test_bad_values_are_usage_errors(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        parser().parse_args(["practice", "braking", *argv])
+    assert exc.value.code == 2
+
+
+def test_parse_size():
+    assert parse_size("1280x720") == (1280, 720)
+    with pytest.raises(argparse.ArgumentTypeError):
+        parse_size("wide")
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [
+        (["--headless"], "--key-script"),
+        (["--headless", "--key-script", "missing.yaml"], "no such file"),
+    ],
+)
+def test_user_errors_are_one_line(argv, match, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = parser().parse_args(["practice", "hallway-forward", *argv])
+    with pytest.raises(PureCoursesError, match=match) as err:
+        args.func(args)
+    assert "\n" not in str(err.value)
+
+
+def test_bad_snapshot_is_refused_before_riding(tmp_path):
+    script = tmp_path / "keys.yaml"
+    script.write_text("[{t: 0.5, down: w}]\n")
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+         "--snapshot", "t=soon:x.png"]
+    )  # fmt: skip
+    with pytest.raises(PureCoursesError, match="--snapshot"):
+        args.func(args)
+
+
+def write_script(tmp_path, text="[{t: 0.5, down: w}, {t: 2.5, up: w}]\n"):
+    path = tmp_path / "keys.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_headless_ride_prints_and_saves_the_card(tmp_path, capsys):
+    script = write_script(tmp_path)
+    out = tmp_path / "card.json"
+    end = tmp_path / "end.png"
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+         "--max-seconds", "4", "--json", str(out), "--snapshot", f"t=end:{end}"]
+    )  # fmt: skip
+    assert args.func(args) == 0
+    card = json.loads(out.read_text())
+    assert card["reason"] == "request" and card["time_s"] == pytest.approx(4.0, abs=0.01)
+    assert card["metrics"]["path_length_m"] > 1.0
+    assert card["policy"] == "keyboard" and card["course"] == "hallway-forward"
+    assert "path_length_m" in capsys.readouterr().out
+    assert end.is_file()
+
+
+def test_a_bad_key_script_is_one_line(tmp_path):
+    script = write_script(tmp_path, "[{t: 0.5, down: x}]\n")
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script)]
+    )
+    with pytest.raises(PureCoursesError, match=r"keys\.yaml") as err:
+        args.func(args)
+    assert "\n" not in str(err.value)
+
+
+def test_record_writes_the_ride(tmp_path):
+    script = write_script(tmp_path)
+    rec = tmp_path / "ride.json"
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+         "--max-seconds", "3", "--record", str(rec)]
+    )  # fmt: skip
+    assert args.func(args) == 0
+    data = json.loads(rec.read_text())
+    assert data["policy"] == "keyboard"
+
+
+def test_rerun_saves_an_rrd(tmp_path):
+    script = write_script(tmp_path)
+    rrd = tmp_path / "ride.rrd"
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+         "--max-seconds", "2", "--rerun", str(rrd)]
+    )  # fmt: skip
+    assert args.func(args) == 0
+    assert rrd.is_file() and rrd.stat().st_size > 1000

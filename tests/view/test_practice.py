@@ -1,0 +1,266 @@
+"""Practice mode (SPEC.md §13): the headless loop, live sensitivities, restart."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pygame
+import pytest
+
+from pure_courses.view.practice import SENSITIVITY_STEP, PracticeSession
+
+
+def ride(sim, helpers, max_seconds, **kw):
+    frames = helpers.Frames()
+    sim.add_observer(frames)
+    session = PracticeSession(sim, headless=True, max_seconds=max_seconds, **kw)
+    card = session.run()
+    return session, card, frames.frames
+
+
+def at(frames, t):
+    return min(frames, key=lambda f: abs(f.t - t))
+
+
+def test_w_then_release_moves_forward_and_the_card_reports_the_distance(
+    make_sim, helpers, pygame_display, tmp_path, capsys
+):
+    sim = make_sim("hallway-forward", [{"t": 0.5, "down": "w"}, {"t": 2.5, "up": "w"}])
+    out = tmp_path / "card.json"
+    _, card, frames = ride(sim, helpers, 6.0, json_out=out)
+    ahead = helpers.forward_distance(sim, frames)
+    assert ahead > 1.0, "holding W must roll the device forward"
+    sideways = abs(frames[-1].x - sim.course.start.x)
+    assert sideways < 0.1 * ahead
+    # Released: the torso returns upright.
+    assert abs(frames[-1].plane_f[2]) < math.radians(1.0)
+    assert max(f.plane_f[2] for f in frames) > math.radians(5.0)
+    assert card.metrics["path_length_m"] == pytest.approx(ahead, rel=0.05)
+    assert card.reason == "request" and card.time_s == pytest.approx(6.0, abs=0.01)
+    saved = json.loads(out.read_text())
+    assert saved["metrics"]["path_length_m"] == pytest.approx(card.metrics["path_length_m"])
+    printed = capsys.readouterr().out
+    assert "path_length_m" in printed and f"{card.metrics['path_length_m']:.3f}" in printed
+
+
+def test_s_at_speed_brakes(make_sim, helpers, pygame_display):
+    coast = [{"t": 0.5, "down": "w"}, {"t": 3.0, "up": "w"}]
+    brake = [*coast, {"t": 3.0, "down": "s"}, {"t": 5.0, "up": "s"}]
+    _, _, free = ride(make_sim("hallway-forward", coast), helpers, 5.5)
+    _, _, braked = ride(make_sim("hallway-forward", brake), helpers, 5.5)
+    v0 = at(braked, 3.0).speed
+    assert v0 > 0.4, "the rider must be at speed when braking"
+    assert at(free, 3.0).speed == pytest.approx(v0)  # same ride until S
+    # Leaning back brakes: slower than coasting, and slowing down.
+    assert at(braked, 4.5).speed < 0.5 * at(free, 4.5).speed
+    assert at(braked, 4.5).speed < 0.5 * v0
+    assert at(braked, 4.0).plane_f[2] < -math.radians(3.0)
+
+
+def _key(key, down=True, mod=0):
+    kind = pygame.KEYDOWN if down else pygame.KEYUP
+    return pygame.event.Event(kind, key=key, mod=mod, unicode="", scancode=0)
+
+
+def test_injected_plus_minus_change_the_scheme_on_the_next_frame(make_sim, helpers, pygame_display):
+    hold_w = [{"t": 0.5, "down": "w"}]
+    sims = [make_sim("hallway-forward", hold_w) for _ in range(2)]
+    sessions = [PracticeSession(s, headless=True) for s in sims]
+    observers = [helpers.Frames() for _ in sims]
+    for sim, session, obs in zip(sims, sessions, observers, strict=True):
+        sim.add_observer(obs)
+        session.open()
+        while sim.t < 2.0:
+            session.tick()
+    changed, same = sims
+    assert sessions[0].selected_name == "nu_p"
+    nu_p = changed.loop.sensitivities()["nu_p"]
+    n0 = [len(obs.frames) for obs in observers]
+    pygame.event.post(_key(pygame.K_EQUALS))  # the + key (unshifted)
+    sessions[0].tick()
+    pygame.event.clear()
+    sessions[1].tick()
+    assert changed.loop.sensitivities()["nu_p"] == pytest.approx(nu_p + SENSITIVITY_STEP)
+    assert changed.loop.plane_l.scheme.nu_p == pytest.approx(nu_p + SENSITIVITY_STEP)
+    assert same.loop.sensitivities()["nu_p"] == pytest.approx(nu_p)
+    # The very next frame commands more speed for the same lean.
+    first_f, first_s = (obs.frames[n] for obs, n in zip(observers, n0, strict=True))
+    assert first_f.t == pytest.approx(first_s.t)
+    assert first_f.speed_cmd > first_s.speed_cmd + 1e-3
+    assert sessions[0].hud().sensitivities["nu_p"] == pytest.approx(nu_p + SENSITIVITY_STEP)
+    # Tab moves the selection to nu_i; - lowers it; values stay within [0, 1].
+    nu_i = changed.loop.sensitivities()["nu_i"]
+    pygame.event.post(_key(pygame.K_TAB))
+    pygame.event.post(_key(pygame.K_MINUS))
+    sessions[0].tick()
+    assert sessions[0].selected_name == "nu_i"
+    assert changed.loop.sensitivities()["nu_i"] == pytest.approx(max(0.0, nu_i - SENSITIVITY_STEP))
+    for _ in range(30):
+        pygame.event.post(_key(pygame.K_MINUS))
+    sessions[0].tick()
+    assert changed.loop.sensitivities()["nu_i"] == 0.0
+    pygame.event.post(_key(pygame.K_TAB, mod=pygame.KMOD_LSHIFT))  # Shift+Tab goes back
+    sessions[0].tick()
+    assert sessions[0].selected_name == "nu_p"
+
+
+def test_restart_resets_time_pose_and_infractions(make_sim, helpers, pygame_display):
+    # Lean right across the hallway's tape: an infraction.
+    sim = make_sim("hallway-forward", [{"t": 0.5, "down": "d"}])
+    session = PracticeSession(sim, headless=True)
+    session.open()
+    while sim.t < 4.0 and not session.renderer.infractions["tape"]:
+        session.tick()
+    assert session.renderer.infractions["tape"] >= 1
+    assert any(e.kind == "tape_enter" for e in sim.events)
+    start = sim.course.start
+    assert math.dist((sim.loop.pos_x, sim.loop.pos_y), (start.x, start.y)) > 0.2
+    nu_p = sim.loop.sensitivities()["nu_p"]
+    pygame.event.post(_key(pygame.K_EQUALS))
+    pygame.event.post(_key(pygame.K_r))
+    session.tick(0.0)  # handle the keys, no time passes
+    assert sim.t == 0.0 and sim.step_index == 0
+    assert (sim.loop.pos_x, sim.loop.pos_y) == (start.x, start.y)
+    assert sim.loop.psi == start.heading_rad
+    assert all(v == 0.0 for v in (*sim.loop.x_f, *sim.loop.x_l))
+    assert sim.events == [] and sim.result is None
+    assert session.renderer.infractions == {"tape": 0, "wall": 0, "projected": 0}
+    assert len(session.renderer.trail) == 0
+    assert session.keeper.infractions == []
+    # The adjusted sensitivity is kept across the restart.
+    assert sim.loop.sensitivities()["nu_p"] == pytest.approx(nu_p + SENSITIVITY_STEP)
+    # The key script starts over with the attempt.
+    while sim.t < 1.0:
+        session.tick()
+    assert sim.loop.x_l[2] < 0.0, "the rider leans right again in the second attempt"
+
+
+def test_quit_ends_the_run_and_prints_the_card(make_sim, helpers, pygame_display, capsys):
+    sim = make_sim("hallway-forward", [{"t": 0.5, "down": "w"}])
+    session = PracticeSession(sim, headless=True)
+    session.open()
+    while sim.t < 1.0:
+        session.tick()
+    nu_p = sim.loop.sensitivities()["nu_p"]
+    pygame.event.post(_key(pygame.K_KP_PLUS))
+    pygame.event.post(_key(pygame.K_ESCAPE))
+    session.tick()
+    assert not session.running
+    assert session.card is not None and session.card.reason == "request"
+    assert session.card.time_s == pytest.approx(sim.t) and sim.t < 1.05
+    # The card names the setting the rider ended with and when it changed.
+    run = session.card.run
+    assert run["sensitivities"]["nu_p"] == pytest.approx(nu_p + SENSITIVITY_STEP)
+    assert run["sensitivity_changes"] == [
+        {"t": pytest.approx(sim.t, abs=0.01), "name": "nu_p", "value": pytest.approx(nu_p + 0.05)}
+    ]
+    assert "request" in capsys.readouterr().out
+
+
+def test_pause_stops_time_and_help_toggles(make_sim, pygame_display):
+    sim = make_sim("hallway-forward")
+    session = PracticeSession(sim, headless=True)
+    session.open()
+    session.tick()
+    t = sim.t
+    assert t > 0.0
+    pygame.event.post(_key(pygame.K_p))
+    for _ in range(5):
+        session.tick()
+    assert sim.t == t and session.hud().paused
+    pygame.event.post(_key(pygame.K_p))
+    pygame.event.post(_key(pygame.K_h))
+    session.tick()
+    assert sim.t > t and session.hud().show_help
+
+
+def test_the_clock_paces_the_steps(make_sim, pygame_display):
+    """Wall time in, simulated time out: 1 s of frames is 200 steps (at 60 fps)."""
+    sim = make_sim("hallway-forward")
+    session = PracticeSession(sim, headless=True)
+    session.open()
+    for _ in range(60):
+        session.tick(1.0 / 60.0)
+    assert sim.step_index == 200
+    session.tick(1.0)  # a stall: the backlog beyond MAX_CATCH_UP_S is dropped
+    assert sim.step_index == 250 and session.lagging
+
+
+def test_the_end_screen_is_saved(make_sim, helpers, pygame_display, tmp_path):
+    from pure_courses.view.snapshot import parse_snapshot_spec
+
+    sim = make_sim("hallway-forward", [{"t": 0.5, "down": "w"}, {"t": 1.5, "up": "w"}])
+    shots = [parse_snapshot_spec(f"t={t}:{tmp_path / name}") for t, name in
+             ((0.5, "a.png"), ("end", "end.png"), (99, "never.png"))]  # fmt: skip
+    session, _, _ = ride(sim, helpers, 2.0, snapshots=shots)
+    for name in ("a.png", "end.png", "never.png"):
+        image = pygame.image.load(tmp_path / name)
+        assert image.get_size() == (1280, 720)
+    assert session.hud().card_lines is not None
+    assert any("distance" in line for line in session.hud().card_lines)
+
+
+def test_the_window_loop_runs_in_real_time(make_sim, pygame_display, capsys):
+    """Not headless (a dummy-driver window): simulated time follows the wall clock, the window
+    shows the device, and Esc (here from a timer) ends the ride with a score card."""
+    import time
+
+    from pure_courses.view.render import DEVICE
+
+    sim = make_sim("hallway-forward", [{"t": 0.2, "down": "w"}])
+    session = PracticeSession(sim)
+    esc = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_ESCAPE, mod=0)
+    session.open()
+    assert session.hud().show_help, "the help shows when a window opens"
+    for _ in range(10):
+        session.tick()
+    window, frame = pygame.display.get_surface(), session.renderer.last_frame
+    assert window.get_size() == (1280, 720)
+    assert tuple(window.get_at(session.renderer.camera.to_screen(frame.x, frame.y)))[:3] == DEVICE
+    pygame.time.set_timer(esc, 700, 1)
+    t0, t_sim0 = time.perf_counter(), sim.t
+    card = session.run()
+    wall = time.perf_counter() - t0
+    assert 0.6 * wall < sim.t - t_sim0 <= wall + 0.05
+    assert card is not None and card.reason == "request"
+    assert "score" in capsys.readouterr().out
+
+
+def test_a_recorded_ride_replays_exactly_after_a_restart(make_sim, pygame_display, tmp_path):
+    """The recorder sees each attempt (on_start on restart): the file replays the last one."""
+    from pure_courses.rider.record import Recorder, simulation_from_recording
+
+    script = [{"t": 0.5, "down": "w"}, {"t": 1.5, "down": "a"}, {"t": 2.5, "up": "w"}]
+    sim = make_sim("hallway-forward", script)
+    session = PracticeSession(sim, headless=True, max_seconds=3.0)
+    path = tmp_path / "ride.json"
+    sim.add_observer(Recorder(path))
+    session.open()
+    while sim.t < 1.2:
+        session.tick()
+    pygame.event.post(_key(pygame.K_r))
+    session.run()
+    assert session.card.time_s == pytest.approx(3.0, abs=0.01)
+    replay = simulation_from_recording(path)
+    result = replay.run(max_time=3.0)
+    assert (result.x, result.y) == (sim.result.x, sim.result.y)
+    assert result.steps == sim.result.steps
+
+
+def test_injected_rider_keys_reach_the_rider_and_focus_loss_releases_them(make_sim, pygame_display):
+    sim = make_sim("hallway-forward")
+    session = PracticeSession(sim)  # a (dummy-driver) window: the help shows
+    session.open()
+    assert session.hud().show_help
+    pygame.event.post(_key(pygame.K_UP))
+    session.tick()
+    assert sim.policy.held == {"up"} and session.hud().held == ("up",)
+    assert not session.hud().show_help, "the first riding key closes the help"
+    while sim.t < 1.5:
+        session.tick()
+    assert sim.loop.x_f[2] > math.radians(5.0), "the rider leans forward"
+    pygame.event.post(pygame.event.Event(pygame.WINDOWFOCUSLOST))
+    session.tick()
+    assert sim.policy.held == set()
+    session.close()
