@@ -41,7 +41,9 @@ def overhead(repeat: int) -> tuple[float, float]:
             execute(run)
             t_exec = time.perf_counter() - t0
             course = load_course(run.course)
-            sim = Simulation(course, load_profile(run.rider), make_policy(run.policy), run.scheme, seed=run.seed)
+            sim = Simulation(
+                course, load_profile(run.rider), make_policy(run.policy), run.scheme, seed=run.seed
+            )
             t1 = time.perf_counter()
             sim.run()
             t_bare = time.perf_counter() - t1
@@ -50,7 +52,9 @@ def overhead(repeat: int) -> tuple[float, float]:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--repeat", type=int, default=2)
     args = ap.parse_args()
     rates = {1: [], 2: []}
@@ -60,12 +64,16 @@ def main() -> None:
     for jobs in (1, 2):
         rpm = statistics.median(r[0] for r in rates[jobs])
         rtf = statistics.median(r[2] for r in rates[jobs])
-        print(f"--jobs {jobs}: {rpm:6.1f} runs/min ({rates[jobs][0][1]} runs; {rtf:.0f}x real time in total)")
+        print(
+            f"--jobs {jobs}: {rpm:6.1f} runs/min ({rates[jobs][0][1]} runs; {rtf:.0f}x real time in total)"
+        )
     r1 = statistics.median(r[0] for r in rates[1])
     r2 = statistics.median(r[0] for r in rates[2])
     print(f"scaling 2 jobs / 1 job: {r2 / r1:.2f}x")
     ov, frac = overhead(1)
-    print(f"batch machinery per run (execute - bare run): median {ov * 1e3:.0f} ms ({100 * frac:.0f} % of a run)")
+    print(
+        f"batch machinery per run (execute - bare run): median {ov * 1e3:.0f} ms ({100 * frac:.0f} % of a run)"
+    )
 
 
 if __name__ == "__main__":
