@@ -150,7 +150,12 @@ _SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
     _add_schema,
 )
 
-_PLUGINS: tuple[str, ...] = ("pure_courses.cli_runs", "pure_courses.study.cli", "pure_courses.view.cli")
+_PLUGINS: tuple[str, ...] = (
+    "pure_courses.cli_runs",
+    "pure_courses.study.cli",
+    "pure_courses.view.cli",
+    "pure_courses.telemetry.cli",
+)
 """Modules that add their own subcommands: each has ``add_parser(sub)`` (keep their imports of
 heavy packages inside the handlers, so ``--help`` stays fast)."""
 

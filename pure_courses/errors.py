@@ -29,7 +29,13 @@ class ConfigError(PureCoursesError):
 
     def __init__(self, file: str, key: str, message: str):
         self.file = str(file)
-        self.key = key
+        self.key = _one_line(key)
         self.message = message
+        key = self.key
         where = f"{self.file}: {key}: " if key else f"{self.file}: "
-        super().__init__(f"{where}{message}")
+        super().__init__(f"{where}{self.message}")
+
+
+def _one_line(text: str) -> str:
+    """Escape line breaks (a key in a file may contain one) so the error stays one line."""
+    return str(text).replace("\r", "\\r").replace("\n", "\\n")

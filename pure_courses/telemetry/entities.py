@@ -1,0 +1,125 @@
+"""Entity paths, timeline and colours of a run's recording (the layout the blueprint arranges).
+
+The map is 3-D with z up (the world frame of SPEC.md §2: x east, y north): Rerun's 2-D views draw
+y downwards and would mirror every course, so the floor is the plane z = 0 of a 3-D view seen
+from above. Positions are world metres ``[x, y, z]`` with small heights to layer the drawing.
+
+Static, logged once:
+    ``map/course/{arena, walls, tape, hallways, static_obstacles, checkpoints, route, goal,
+    start, projected_paths}``; the shapes of ``map/indicators/{i}`` and ``map/projected/{i}``.
+
+Over simulated time (timeline ``sim_time``, a duration in seconds):
+    ``map/device/footprint`` and ``map/device/heading``
+        footprint disc and heading arrow, every 4th step and the last (50 Hz);
+    ``map/device/trail/{k}`` and ``map/device/trail/recent``
+        the path travelled: closed pieces of 2 s each, and the open piece up to the device;
+    ``map/projected/{i}``, ``map/indicators/{i}``
+        projected obstacle positions (50 Hz); indicator colour (green, red once tripped);
+    ``map/events``
+        a marker for every event so far (infractions red);
+    ``plots/speed_mps``
+        [speed, command speed] [m/s];
+    ``plots/{plane}/angles_deg``, ``plots/{plane}/moments_nm``
+        [tilt θ, lean ζ, lean target] [deg]; [interaction τ_p, hip τ_R, drivetrain τ] [N m];
+    ``plots/yaw/{twist_deg, heading_deg, rate_deg_s, torque_nm}``
+        [twist δ, twist target]; heading ψ; yaw rate; spin torque τ_z;
+    ``plots/drivetrain/motors_nm``, ``plots/drivetrain/motor_limit_nm``
+        [motor 1, 2, 3] [N m]; [+limit, −limit];
+    ``plots/contact/clearance_m``, ``plots/contact/wall_force_n``
+        clearance to walls and tape [m] (50 Hz, the rate the loop measures it at);
+        [forward, left] wall force [N];
+    ``plots/sensitivities``
+        the scheme's sensitivities (ν, ν_P, ν_I, ν_z present), sorted by name;
+    ``log/infractions``, ``log/events``
+        text logs: time, kind, place (infractions WARN, a fall ERROR).
+
+At the end, static: ``run/score_card`` (markdown). ``{plane}`` is ``sagittal`` (forward, f) or
+``frontal`` (left, l). A bracketed list is one entity with one scalar instance per member, named
+by its ``SeriesLines``; the other plots have a row per step (200 Hz).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "APP_ID",
+    "CLEARANCE",
+    "EVENT_MARKS",
+    "FOOTPRINT",
+    "HEADING",
+    "INFRACTION_KINDS",
+    "LOG_EVENTS",
+    "LOG_INFRACTIONS",
+    "MAP",
+    "MOTOR_LIMIT",
+    "PLANES",
+    "PLOTS",
+    "SCORE_CARD",
+    "SENSITIVITIES",
+    "SPEED",
+    "TIMELINE",
+    "TRAIL",
+    "TRAIL_RECENT",
+    "course_entity",
+    "indicator_entity",
+    "projected_entity",
+    "trail_piece_entity",
+]
+
+APP_ID = "pure-courses"
+TIMELINE = "sim_time"  # duration timeline [s of simulated time]
+
+MAP = "map"
+FOOTPRINT = "map/device/footprint"
+HEADING = "map/device/heading"
+TRAIL = "map/device/trail"
+TRAIL_RECENT = "map/device/trail/recent"
+EVENT_MARKS = "map/events"
+
+PLOTS = "plots"
+PLANES = ("sagittal", "frontal")
+SPEED = "plots/speed_mps"  # instances: speed, command speed
+SENSITIVITIES = "plots/sensitivities"
+
+LOG_INFRACTIONS = "log/infractions"
+LOG_EVENTS = "log/events"
+SCORE_CARD = "run/score_card"
+
+MOTOR_LIMIT = "plots/drivetrain/motor_limit_nm"  # instances: +limit, -limit
+CLEARANCE = "plots/contact/clearance_m"
+
+# Events that are infractions (SPEC.md §10); a missed checkpoint comes from the score card.
+INFRACTION_KINDS = frozenset({"tape_enter", "wall_contact", "projected_hit", "fall", "timeout"})
+
+
+# Colours (RGB, or RGBA with alpha for what is drawn translucent).
+RGB = tuple[int, ...]
+GREEN, RED, BLUE, ORANGE, PURPLE = (
+    (40, 170, 60),
+    (220, 40, 40),
+    (40, 110, 220),
+    (240, 140, 20),
+    (140, 60, 200),
+)
+GREY, DARK, TAPE_YELLOW, CYAN = (150, 150, 150), (70, 70, 70), (235, 200, 30), (30, 180, 200)
+LILAC, LILAC_LIGHT, DEVICE_FILL = (200, 120, 200), (200, 120, 200, 140), (40, 110, 220, 110)
+TRAIL_COLOR = BLUE
+
+
+def course_entity(part: str) -> str:
+    """``map/course/<part>`` (``walls``, ``tape``, ``goal``...)."""
+    return f"map/course/{part}"
+
+
+def indicator_entity(i: int) -> str:
+    """Indicator disc ``i``."""
+    return f"map/indicators/{i}"
+
+
+def projected_entity(i: int) -> str:
+    """Projected obstacle ``i``."""
+    return f"map/projected/{i}"
+
+
+def trail_piece_entity(k: int) -> str:
+    """Closed piece ``k`` of the trail (one per chunk)."""
+    return f"{TRAIL}/{k:04d}"

@@ -1,0 +1,608 @@
+"""Rerun sink: a run's frames to an ``.rrd`` file or a viewer (SPEC.md §11).
+
+:class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`. When it is attached it
+opens a recording with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`) and logs,
+once and static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`)
+and the series styles. During the run it keeps each frame's numbers (a tuple, not the frame) and,
+every ``chunk_s`` of simulated time, sends the buffered rows as columns (``send_columns``, one
+call per entity; :mod:`~pure_courses.telemetry.columns`): a ``log`` per step costs ~100 µs and
+would dominate a run, a column send of a whole chunk costs about as much as one ``log``. Short
+chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
+(:data:`FILE_CHUNK_S`). At the end it logs the score card and closes the recording (a file gets
+its footer). The sink only reads frames: it changes nothing in the run.
+
+Entity paths and the timeline are those of :mod:`~pure_courses.telemetry.entities`; times are
+the frames' ``t`` rounded to the nanosecond on the ``sim_time`` duration timeline.
+
+Cost (``benchmarks/bench_telemetry.py``, ``benchmarks/RESULTS.md``): ~25-35 ms per recording (the
+blueprint, the static course, the file's footer) and a few µs per 5 ms step, next to 70-100 µs
+per step for the loop; 0.24 MB per file and ~4.3 MB per simulated minute.
+
+>>> from pure_courses.telemetry import attach_rerun                       # doctest: +SKIP
+>>> sink = attach_rerun(sim, "out/run.rrd")                               # doctest: +SKIP
+>>> sim.run()                                                             # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import atexit
+import math
+import uuid
+import weakref
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import rerun as rr
+
+from pure_courses.course.geometry import circle_outline
+from pure_courses.telemetry import columns as C
+from pure_courses.telemetry import entities as E
+from pure_courses.telemetry.blueprint import make_blueprint
+from pure_courses.telemetry.entities import (
+    BLUE,
+    CYAN,
+    DARK,
+    DEVICE_FILL,
+    GREEN,
+    GREY,
+    LILAC,
+    LILAC_LIGHT,
+    RED,
+    RGB,
+    TAPE_YELLOW,
+    TRAIL_COLOR,
+)
+from pure_courses.telemetry.eventlog import (
+    QUIET_KINDS,
+    card_markdown,
+    event_text,
+    is_infraction,
+    late_infractions,
+    level,
+    mark_color,
+)
+from pure_courses.telemetry.properties import recording_properties, score_card_properties
+from pure_courses.telemetry.viewer import RerunTarget, parse_target, require_viewer, spawn_viewer
+
+__all__ = ["FILE_CHUNK_S", "LIVE_CHUNK_S", "RerunSink", "attach_rerun"]
+
+FILE_CHUNK_S = 10.0  # [s of simulated time] rows per column send, to a file
+LIVE_CHUNK_S = 0.5  # [s] ... to a viewer (it updates at least this often in simulated time)
+MAP_EVERY = 4  # [steps] between logged poses of the device and projections (50 Hz at 200 Hz)
+TRAIL_EVERY = 10  # [steps] between trail points (20 Hz)
+RECENT_EVERY = 20  # [steps] between updates of the open trail piece (10 Hz)
+PIECE_STEPS = 400  # [steps] per closed trail piece (2 s): one entity each
+FLUSH_TIMEOUT_S = 10.0  # [s] wait for a viewer to take the last rows
+HEADING_ARROW_M = 0.45  # [m] length of the heading arrow
+TRAIL_RADIUS_M = 0.012  # [m] half width of the trail line
+MARK_RADIUS_M = 0.06  # [m] event markers
+
+# Heights [m] of the layers on the floor (z up), so nothing z-fights.
+Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.01, 0.02, 0.04
+
+ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
+
+_STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
+
+_OPEN: weakref.WeakSet[RerunSink] = weakref.WeakSet()  # recordings not closed yet
+
+
+@atexit.register
+def _close_open_recordings() -> None:
+    """A run that never ended (a window closed, Ctrl-C) still leaves a complete file."""
+    for sink in list(_OPEN):
+        try:
+            sink.close()
+        except Exception:  # at exit, one failing sink must not keep the others open
+            pass
+
+
+class RerunSink:
+    """Observer that records a run to Rerun.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The run to record (the course, rider and scheme are logged at once).
+    target : str or RerunTarget
+        ``PATH.rrd``, ``spawn`` or ``connect[=ADDR]``
+        (:func:`~pure_courses.telemetry.viewer.parse_target`).
+    name : str, optional
+        Recording name shown in the viewer (default ``course · rider · scheme``).
+    chunk_s : float, optional
+        Simulated seconds per column send (default :data:`FILE_CHUNK_S` for a file,
+        :data:`LIVE_CHUNK_S` for a viewer).
+    score_card : dict, object with ``to_dict()``, or callable returning one, optional
+        The run's score card, read when the sink closes. Without it, the first observer of
+        ``sim`` with a ready ``card`` (a :class:`~pure_courses.scoring.ScoreKeeper` attached
+        before this sink) is used; :meth:`set_score_card` sets it any time before the sink closes.
+
+    Notes
+    -----
+    The sink closes its recording at the end of the run (``on_end``). A restart (``on_start``
+    again, or a frame whose step goes back, as after ``sim.reset()``) closes it and begins a new
+    recording; a file target then gets ``NAME-2.rrd``, ``NAME-3.rrd``... (:attr:`paths`). When a
+    run has no end (a window closed), call :meth:`close`; recordings still open when the
+    interpreter exits are closed then.
+    """
+
+    def __init__(
+        self,
+        sim: Any,
+        target: str | RerunTarget,
+        *,
+        name: str | None = None,
+        chunk_s: float | None = None,
+        score_card: ScoreCardSource | None = None,
+    ):
+        self.sim = sim
+        self.target = parse_target(target) if isinstance(target, str) else target
+        self.name = name
+        if chunk_s is None:
+            chunk_s = LIVE_CHUNK_S if self.target.live else FILE_CHUNK_S
+        self.chunk_rows = max(1, round(chunk_s / sim.config.dt))
+        self._score_card: ScoreCardSource | None = score_card
+        self.paths: list[Path] = []
+        self.viewer_pid: int | None = None
+        self._rec: rr.RecordingStream | None = None
+        self._track_projected = bool(sim.course.projected_obstacles)
+        self._run = 0
+        self._begin()
+
+    # ------------------------------------------------------------------ observer protocol
+    def on_start(self, sim: Any) -> None:
+        """A run begins; after earlier frames (a restart) a new recording begins."""
+        if self._rec is None or self._seen >= 0:
+            self._restart()
+
+    def on_frame(self, frame: Any) -> None:
+        """Keep the frame's numbers (not the frame); send the chunk when it is full."""
+        if self._rec is None or frame.step <= self._seen:  # closed, or the run was reset
+            self._restart()
+        self._seen = frame.step
+        self._rows.append(C.row(frame))
+        if frame.events:
+            self._events.extend(frame.events)
+        if frame.indicator_red != self._red:
+            self._red_changes.append((frame.t, frame.indicator_red))
+            self._red = frame.indicator_red
+        if self._track_projected:
+            self._projected_last = frame.projected
+            if frame.step % MAP_EVERY == 0:
+                self._projected.append(frame.projected)
+        if len(self._rows) >= self.chunk_rows:
+            self._flush()
+
+    def on_end(self, sim: Any, result: Any) -> None:
+        """Send what is left and the score card; close the recording."""
+        self.close()
+
+    # ------------------------------------------------------------------ public
+    @property
+    def recording(self) -> rr.RecordingStream | None:
+        """The open recording stream (``None`` once closed)."""
+        return self._rec
+
+    def set_score_card(self, card: ScoreCardSource | None) -> None:
+        """Set the score card (a dict, an object with ``to_dict()``, or a callable returning one)."""
+        self._score_card = card
+
+    set_score_source = set_score_card  # the name the run command looks for
+
+    def close(self) -> None:
+        """Send the buffered rows and the score card, then close the recording (idempotent)."""
+        if self._rec is None:
+            return
+        self._flush()
+        rec = self._rec
+        self._close_trail()
+        card = self._resolve_score_card()
+        if card is not None:
+            self._log_score_card(card)
+        self._rec = None
+        _OPEN.discard(self)
+        try:
+            rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+        finally:
+            rec.disconnect()
+
+    def __enter__(self) -> RerunSink:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ recording lifecycle
+    def _restart(self) -> None:
+        self.close()
+        self._run += 1
+        self._begin()
+
+    def _file_path(self) -> Path:
+        path = self.target.path
+        assert path is not None
+        if self._run == 0:
+            return path
+        return path.with_name(f"{path.stem}-{self._run + 1}{path.suffix}")
+
+    def _begin(self) -> None:
+        sim, t = self.sim, self.target
+        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+        blueprint = make_blueprint(sim.course)
+        if t.kind == "file":
+            path = self._file_path()
+            rec.save(path, default_blueprint=blueprint)
+            self.paths.append(path)
+        else:
+            if t.kind == "spawn" and self._run == 0:
+                self.viewer_pid = spawn_viewer(t.port)
+            else:
+                require_viewer(t.url)
+            rec.connect_grpc(t.url, default_blueprint=blueprint)
+        self._rec = rec
+        _OPEN.add(self)
+        self._seen = -1  # step of the last frame received
+        self._rows: list[tuple[float, ...]] = []  # the chunk: columns.row() of each frame
+        self._events: list[Any] = []  # the chunk's events
+        self._projected: list[Any] = []  # the chunk's projected positions, every MAP_EVERY steps
+        self._projected_last: Any = None
+        self._red = tuple(False for _ in sim.course.indicators)
+        self._red_changes: list[tuple[float, tuple[bool, ...]]] = []
+        self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row sent
+        self._piece = 0
+        self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
+        self._marks: list[tuple[float, float, RGB, str]] = []
+        self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
+        name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"
+        rec.send_recording_name(name if self._run == 0 else f"{name} · run {self._run + 1}")
+        for prop, fields in recording_properties(sim).items():
+            rec.send_property(prop, rr.AnyValues(**fields))
+        self._log_static()
+        self._color_state: list[bool | None] = [None] * len(self._red)  # as last logged
+        self._send_indicator_colors([(0.0, self._red)])
+
+    # ------------------------------------------------------------------ static content
+    def _log(self, entity: str, archetype: Any) -> None:
+        assert self._rec is not None
+        self._rec.log(entity, archetype, static=True)
+
+    def _strips(
+        self,
+        part: str,
+        lines: Sequence[Any],
+        color: RGB,
+        radius: float,
+        labels: list[str] | None = None,
+    ) -> None:
+        if lines:
+            self._log(
+                E.course_entity(part),
+                rr.LineStrips3D(
+                    [C.xyz(line, Z_LINES) for line in lines],
+                    colors=[color],
+                    radii=[radius],
+                    labels=labels,
+                    show_labels=False if labels is not None else None,
+                ),
+            )
+
+    def _log_static(self) -> None:
+        course = self.sim.course
+        self._log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP)
+        (x0, y0), (x1, y1) = course.arena.min, course.arena.max
+        self._strips("arena", [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], GREY, 0.005)
+        self._strips(
+            "walls", course.walls, DARK, 0.03, [f"walls[{i}]" for i in range(len(course.walls))]
+        )
+        self._strips(
+            "tape", course.tape, TAPE_YELLOW, 0.02, [f"tape[{i}]" for i in range(len(course.tape))]
+        )
+        self._log_hallways_and_obstacles()
+        gates = course.checkpoints
+        self._strips("checkpoints", gates, BLUE, 0.012, [f"gate {i}" for i in range(len(gates))])
+        self._strips("route", [course.route], CYAN, 0.008)
+        goal = course.goal
+        self._strips("goal", [circle_outline(goal.center, goal.radius, 48)], GREEN, 0.015, ["goal"])
+        start = course.start
+        heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
+        self._log(
+            E.course_entity("start"),
+            rr.Arrows3D(
+                origins=[[start.x, start.y, Z_LINES]],
+                vectors=[heading],
+                colors=[GREY],
+                labels=["start"],
+            ),
+        )
+        self._strips(
+            "projected_paths", [ob.track for ob in course.projected_obstacles], LILAC, 0.006
+        )
+        for i, ind in enumerate(course.indicators):
+            self._log(
+                E.indicator_entity(i),
+                rr.Ellipsoids3D(
+                    centers=[[*ind.center, Z_DISC]],
+                    half_sizes=[[ind.radius, ind.radius, 0.002]],
+                    fill_mode="Solid",
+                    labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
+                    show_labels=False,
+                ),
+            )
+        for i, ob in enumerate(course.projected_obstacles):
+            if ob.shape == "circle":
+                half = [[ob.radius, ob.radius, 0.003]]
+                shape = rr.Ellipsoids3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
+            else:
+                half = [[ob.size[0] / 2, ob.size[1] / 2, 0.003]]
+                shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
+            self._log(E.projected_entity(i), shape)
+        r = self.sim.loop.params.footprint_radius_m
+        self._log(
+            E.FOOTPRINT,
+            rr.Ellipsoids3D(half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"),
+        )
+        # Static values shadow temporal ones of the same component: only the styles are static.
+        self._log(E.HEADING, rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]))
+        self._log(
+            E.TRAIL_RECENT,
+            rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
+        )
+        self._log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]))
+        for s in (*C.SERIES, C.CLEARANCE):
+            self._log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)))
+        self._log(E.MOTOR_LIMIT, rr.SeriesLines(names=["+limit", "−limit"], colors=[RED, RED]))
+        if self._sens_keys:
+            self._log(E.SENSITIVITIES, rr.SeriesLines(names=list(self._sens_keys)))
+
+    def _log_hallways_and_obstacles(self) -> None:
+        course = self.sim.course
+
+        def edge_color(edges: str) -> RGB:
+            return DARK if edges == "wall" else TAPE_YELLOW
+
+        if course.hallways:
+            lines, colors, labels = [], [], []
+            for i, hallway in enumerate(course.hallways):
+                for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
+                    lines.append(C.xyz(line, Z_LINES))
+                    colors.append(edge_color(hallway.edges))
+                    labels.append(f"hallways[{i}] {side} edge ({hallway.edges})")
+            self._log(
+                E.course_entity("hallways"),
+                rr.LineStrips3D(
+                    lines, colors=colors, radii=[0.02], labels=labels, show_labels=False
+                ),
+            )
+        obs = course.static_obstacles
+        if obs:
+            self._log(
+                E.course_entity("static_obstacles"),
+                rr.LineStrips3D(
+                    [C.xyz(o.outline(), Z_LINES) for o in obs],
+                    colors=[edge_color(o.edges) for o in obs],
+                    radii=[0.025],
+                    labels=[
+                        f"static_obstacles[{i}] {o.shape} ({o.edges})" for i, o in enumerate(obs)
+                    ],
+                    show_labels=False,
+                ),
+            )
+
+    # ------------------------------------------------------------------ chunks
+    def _send(self, entity: str, times: rr.TimeColumn, columns: Any) -> None:
+        assert self._rec is not None
+        self._rec.send_columns(entity, indexes=[times], columns=columns)
+
+    def _flush(self) -> None:
+        """Send the chunk: every buffered row, as columns, one call per entity."""
+        if not self._rows or self._rec is None:
+            return
+        a = np.array(self._rows, dtype=np.float64)
+        self._rows = []
+        ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
+        times = C.times(ns)
+        for s in C.SERIES:
+            self._send(s.path, times, [C.scalar_column(a[:, s.index] * s.scale)])
+        steps = a[:, _STEP].astype(np.int64)
+        self._send_map(a, steps, ns)
+        self._trail(steps, ns, a[:, _X], a[:, _Y])
+        self._send_sparse(int(ns[0]), int(ns[-1]))
+        if self._events:
+            events, self._events = self._events, []
+            self._log_events(events)
+        if self._red_changes:
+            changes, self._red_changes = self._red_changes, []
+            self._send_indicator_colors(changes)
+        self._last_pose = (int(ns[-1]), float(a[-1, _X]), float(a[-1, _Y]))
+
+    def _send_map(self, a: np.ndarray, steps: np.ndarray, ns: np.ndarray) -> None:
+        """Footprint, heading, clearance and projected obstacles every MAP_EVERY steps, and the
+        chunk's last pose (so the run's final position is in)."""
+        on_grid = steps % MAP_EVERY == 0
+        k = np.flatnonzero(on_grid)
+        if not on_grid[-1]:
+            k = np.append(k, len(a) - 1)
+        times = C.times(ns[k])
+        xyz = np.column_stack([a[k, _X], a[k, _Y], np.full(len(k), Z_DEVICE)])
+        self._send(E.FOOTPRINT, times, [C.vec3_column(C.ELLIPSOID_CENTERS, xyz)])
+        psi = a[k, _PSI]
+        arrow = HEADING_ARROW_M * np.column_stack([np.cos(psi), np.sin(psi), np.zeros(len(k))])
+        heading = [C.vec3_column(C.ARROW_ORIGINS, xyz), C.vec3_column(C.ARROW_VECTORS, arrow)]
+        self._send(E.HEADING, times, heading)
+        clearance = C.CLEARANCE
+        self._send(clearance.path, times, [C.scalar_column(a[np.ix_(k, clearance.index)])])
+        if not self._track_projected:
+            return
+        positions = self._projected + ([] if on_grid[-1] else [self._projected_last])
+        self._projected = []
+        p = np.array(positions, dtype=np.float64)  # (rows, obstacle, 2)
+        for i, ob in enumerate(self.sim.course.projected_obstacles):
+            centers = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])
+            desc = C.ELLIPSOID_CENTERS if ob.shape == "circle" else C.BOX_CENTERS
+            self._send(E.projected_entity(i), times, [C.vec3_column(desc, centers)])
+
+    def _trail(self, steps: np.ndarray, ns: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+        """Trail points every TRAIL_EVERY steps; a closed piece (an entity of its own) every
+        PIECE_STEPS; the open piece, from the last closed one to the device, every RECENT_EVERY."""
+        j = np.flatnonzero(steps % TRAIL_EVERY == 0)
+        if not j.size:
+            return
+        new = np.column_stack([x[j], y[j], np.full(j.size, Z_TRAIL)])
+        points = np.concatenate([self._open, new])
+        sample_steps, sample_ns, base = steps[j], ns[j], len(self._open)
+        start, rows, ranges = 0, [], []
+        for q in np.flatnonzero(sample_steps % RECENT_EVERY == 0):
+            end = base + int(q) + 1  # points[start:end] is the open piece up to this sample
+            if sample_steps[q] % PIECE_STEPS == 0 and end - start > 1:
+                self._send_piece(points[start:end], int(sample_ns[q]))
+                start = end - 1  # the next piece starts where this one ends
+            rows.append(int(sample_ns[q]))
+            ranges.append((start, end))
+        self._open = points[start:]
+        if rows:
+            self._send(E.TRAIL_RECENT, C.times(rows), [C.strip_column(points, ranges)])
+
+    def _send_piece(self, points: np.ndarray, t_ns: int) -> None:
+        style = rr.LineStrips3D.columns(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M])
+        column = [C.strip_column(points, [(0, len(points))]), *style]
+        self._send(E.trail_piece_entity(self._piece), C.times([t_ns]), column)
+        self._piece += 1
+
+    def _close_trail(self) -> None:
+        """At the end: the open piece up to the final position becomes a closed piece."""
+        if self._last_pose is None:
+            return
+        t_ns, x, y = self._last_pose
+        end = np.array([[x, y, Z_TRAIL]])
+        points = (
+            self._open
+            if len(self._open) and (self._open[-1] == end[0]).all()
+            else np.concatenate([self._open, end])
+        )
+        if len(points) > 1:
+            self._send_piece(points, t_ns)
+            self._send(E.TRAIL_RECENT, C.times([t_ns]), [C.strip_column(end, [(0, 1)])])
+        self._open = end
+
+    def _send_sparse(self, t0_ns: int, t1_ns: int) -> None:
+        """Values that change seldom: a row at each end of the chunk."""
+        ends = C.times([t0_ns, t1_ns])
+        limit = float(self.sim.loop.wheels.limit_nm)
+        self._send(E.MOTOR_LIMIT, ends, rr.Scalars.columns(scalars=[[limit, -limit]] * 2))
+        if self._sens_keys:
+            sens = self.sim.loop.sensitivities()
+            row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
+            self._send(E.SENSITIVITIES, ends, rr.Scalars.columns(scalars=[row, row]))
+
+    def _log_events(self, events: Sequence[Any]) -> None:
+        infractions = [e for e in events if is_infraction(e.kind)]
+        others = [e for e in events if not is_infraction(e.kind)]
+        for entity, group in ((E.LOG_INFRACTIONS, infractions), (E.LOG_EVENTS, others)):
+            if group:
+                self._send(
+                    entity,
+                    C.times([C.ns(e.t) for e in group]),
+                    rr.TextLog.columns(
+                        text=[event_text(e) for e in group], level=[level(e.kind) for e in group]
+                    ),
+                )
+        marked = [e for e in events if e.kind not in QUIET_KINDS]
+        if not marked:
+            return
+        rows, lengths = [], []
+        for e in marked:
+            self._marks.append((e.x, e.y, mark_color(e.kind), e.kind))
+            rows.append(C.ns(e.t))
+            lengths.append(len(self._marks))
+        marks = [m for n in lengths for m in self._marks[:n]]  # row r: every mark up to event r
+        self._send(
+            E.EVENT_MARKS,
+            C.times(rows),
+            rr.Points3D.columns(
+                positions=C.xyz([(m[0], m[1]) for m in marks], Z_MARKS),
+                colors=[m[2] for m in marks],
+                labels=[m[3] for m in marks],
+            ).partition(lengths),
+        )
+
+    def _send_indicator_colors(self, changes: list[tuple[float, tuple[bool, ...]]]) -> None:
+        """A colour row where an indicator's state changes: ``changes`` are ``(t [s], states)``."""
+        for i, shown in enumerate(self._color_state):
+            rows = []
+            for t, state in changes:
+                if state[i] != shown:
+                    shown = state[i]
+                    rows.append((C.ns(t), shown))
+            self._color_state[i] = shown
+            if rows:
+                self._send(
+                    E.indicator_entity(i),
+                    C.times([n for n, _ in rows]),
+                    rr.Ellipsoids3D.columns(colors=[RED if red else GREEN for _, red in rows]),
+                )
+
+    # ------------------------------------------------------------------ the end
+    def _resolve_score_card(self) -> dict[str, Any] | None:
+        card = self._score_card
+        if callable(card) and not hasattr(card, "to_dict"):
+            card = card()
+        if card is None:
+            for ob in self.sim.observers:
+                ready = getattr(ob, "card", None)
+                if ready is not None and hasattr(ready, "to_dict"):
+                    card = ready
+                    break
+        if card is not None and hasattr(card, "to_dict"):
+            card = card.to_dict()
+        return card
+
+    def _log_score_card(self, card: dict[str, Any]) -> None:
+        assert self._rec is not None
+        self._rec.send_property("score_card", rr.AnyValues(**score_card_properties(card)))
+        self._log(E.SCORE_CARD, rr.TextDocument(card_markdown(card), media_type="text/markdown"))
+        # Infractions only the card knows (missed checkpoints) join the log and the map.
+        late = late_infractions(card)
+        if late:
+            self._log_events(late)
+
+
+def attach_rerun(
+    sim: Any,
+    target: str | RerunTarget,
+    *,
+    name: str | None = None,
+    chunk_s: float | None = None,
+    score_card: ScoreCardSource | None = None,
+) -> RerunSink:
+    """Record ``sim`` to ``target`` (``PATH.rrd``, ``spawn`` or ``connect[=ADDR]``).
+
+    Creates a :class:`RerunSink`, registers it with ``sim.add_observer`` and returns it. Attach it
+    after the score keeper, or pass ``score_card``, for the card to be in the recording.
+
+    Parameters
+    ----------
+    sim : Simulation
+        The run to record.
+    target : str or RerunTarget
+        Where to: see :func:`~pure_courses.telemetry.viewer.parse_target`.
+    name : str, optional
+        Recording name (default ``course · rider · scheme``).
+    chunk_s : float, optional
+        Simulated seconds per column send (default by target).
+    score_card : optional
+        See :class:`RerunSink`.
+
+    Returns
+    -------
+    RerunSink
+
+    Raises
+    ------
+    PureCoursesError
+        A malformed target, a missing directory, or a viewer that could not be started.
+    """
+    sink = RerunSink(sim, target, name=name, chunk_s=chunk_s, score_card=score_card)
+    sim.add_observer(sink)
+    return sink

@@ -1,0 +1,350 @@
+"""The Rerun sink: what a recorded run holds, read back from the .rrd, and that it changes nothing."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pure_courses
+from pure_courses.errors import PureCoursesError
+from pure_courses.telemetry import attach_rerun, read_properties
+from pure_courses.telemetry import entities as E
+from pure_courses.telemetry.rerun import FILE_CHUNK_S, LIVE_CHUNK_S, RerunSink
+
+from .conftest import FrameLog, braking_simulation, read_rrd, rerun_binary
+
+INFRACTIONS = ("tape_enter", "wall_contact")  # what the braking policy of conftest provokes
+
+
+def _ns(t: float) -> int:
+    return round(t * 1e9)
+
+
+def test_rerun_rrd_verify_accepts_the_file(recorded_run, rerun_cli_env, tmp_path):
+    proc = subprocess.run(
+        [rerun_binary(), "rrd", "verify", str(recorded_run.path)],
+        env=rerun_cli_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert "verified without error" in proc.stdout + proc.stderr
+    assert "Welcome to Rerun" not in proc.stdout + proc.stderr  # analytics stayed off
+    data_dir = tmp_path / "home" / ".local" / "share" / "rerun" / "analytics"
+    assert not data_dir.exists() or not any(data_dir.iterdir())
+
+
+def test_the_run_provokes_what_the_tests_check(recorded_run):
+    kinds = [e.kind for e in recorded_run.result.events]
+    assert recorded_run.result.reason == "stopped"
+    for kind in (*INFRACTIONS, "indicator_red", "checkpoint", "tape_exit"):
+        assert kind in kinds
+
+
+def test_course_geometry_is_static(recorded_run):
+    static, temporal = recorded_run.contents.static, recorded_run.contents.temporal
+    course = recorded_run.sim.course
+    for part in ("arena", "walls", "tape", "checkpoints", "route", "goal", "start"):
+        entity = f"/{E.course_entity(part)}"
+        assert entity in static, entity
+        assert entity not in temporal, f"{entity} must be logged once, static"
+    walls = static[f"/{E.course_entity('walls')}"]["LineStrips3D:strips"]
+    assert len(walls) == len(course.walls)
+    for strip, line in zip(walls, course.walls, strict=True):
+        np.testing.assert_allclose(np.array(strip)[:, :2], np.array(line), atol=1e-6)
+        assert all(p[2] == pytest.approx(strip[0][2]) for p in strip)  # on the floor plane
+    tape = static[f"/{E.course_entity('tape')}"]["LineStrips3D:strips"]
+    np.testing.assert_allclose(np.array(tape[0])[:, :2], np.array(course.tape[0]), atol=1e-6)
+    gates = static[f"/{E.course_entity('checkpoints')}"]["LineStrips3D:strips"]
+    assert len(gates) == len(course.checkpoints)
+    goal = np.array(static[f"/{E.course_entity('goal')}"]["LineStrips3D:strips"][0])[:, :2]
+    radii = np.hypot(*(goal - np.array(course.goal.center)).T)
+    n = len(goal) - 1  # a closed circumscribed polygon: vertices at r / cos(pi / n)
+    np.testing.assert_allclose(radii, course.goal.radius / math.cos(math.pi / n), rtol=1e-5)
+    ind = static[f"/{E.indicator_entity(0)}"]
+    assert ind["Ellipsoids3D:centers"][0][:2] == pytest.approx(list(course.indicators[0].center))
+    assert (
+        static[f"/{E.MAP}"]["ViewCoordinates:xyz"] is not None
+    )  # z up, so the map is not mirrored
+
+
+def test_footprint_trajectory_ends_at_the_final_position(recorded_run):
+    result, frames = recorded_run.result, recorded_run.frames
+    times, centers = recorded_run.contents.rows(f"/{E.FOOTPRINT}", "Ellipsoids3D:centers", True)
+    centers = np.array(centers)
+    assert times[-1] == _ns(result.t)
+    assert centers[-1][0] == np.float32(result.x)
+    assert centers[-1][1] == np.float32(result.y)
+    # Every logged pose is the frame's position at that time, and the poses span the run.
+    by_time = {_ns(f.t): f for f in frames}
+    for t, c in zip(times, centers, strict=True):
+        f = by_time[int(t)]
+        assert (c[0], c[1]) == (np.float32(f.x), np.float32(f.y))
+    assert np.all(np.diff(times) > 0)
+    assert len(times) >= len(frames) // 4
+    start = recorded_run.sim.course.start
+    assert math.hypot(centers[0][0] - start.x, centers[0][1] - start.y) < 0.01
+    # The heading arrow starts at the footprint and points along psi.
+    _, vectors = recorded_run.contents.rows(f"/{E.HEADING}", "Arrows3D:vectors", True)
+    psi = frames[-1].psi
+    assert math.atan2(vectors[-1][1], vectors[-1][0]) == pytest.approx(
+        math.atan2(math.sin(psi), math.cos(psi)), abs=1e-5
+    )
+
+
+def test_speed_series_is_every_frame_and_its_maximum_is_the_runs(recorded_run):
+    frames, card = recorded_run.frames, recorded_run.card
+    times, values = recorded_run.contents.rows(f"/{E.SPEED}", "Scalars:scalars")
+    speed = np.array([v[0] for v in values])
+    command = np.array([v[1] for v in values])
+    assert len(times) == len(frames)
+    np.testing.assert_array_equal(times, [_ns(f.t) for f in frames])
+    np.testing.assert_array_equal(speed, [f.speed for f in frames])  # float64, bit for bit
+    np.testing.assert_array_equal(command, [f.speed_cmd for f in frames])
+    assert speed.max() == max(f.speed for f in frames)
+    assert speed.max() > 1.4  # the light turned red
+    if "max_speed_mps" in card.get("metrics", {}):
+        assert speed.max() == card["metrics"]["max_speed_mps"]
+
+
+def test_plane_series_in_display_units(recorded_run):
+    frames = recorded_run.frames
+    _, angles = recorded_run.contents.rows("/plots/sagittal/angles_deg", "Scalars:scalars")
+    np.testing.assert_allclose([a[1] for a in angles], [math.degrees(f.plane_f[2]) for f in frames])
+    np.testing.assert_allclose([a[0] for a in angles], [math.degrees(f.plane_f[1]) for f in frames])
+    _, moments = recorded_run.contents.rows("/plots/frontal/moments_nm", "Scalars:scalars")
+    np.testing.assert_array_equal([m[0] for m in moments], [f.tau_p[1] for f in frames])
+    times, clearance = recorded_run.contents.rows(f"/{E.CLEARANCE}", "Scalars:scalars", True)
+    by_time = {_ns(f.t): f for f in frames}
+    assert clearance == [by_time[int(t)].clearance for t in times]
+    assert len(times) >= len(frames) // 4 and times[-1] == _ns(frames[-1].t)
+    _, motors = recorded_run.contents.rows("/plots/drivetrain/motors_nm", "Scalars:scalars")
+    np.testing.assert_array_equal(motors, [list(f.motors) for f in frames])
+    _, limit = recorded_run.contents.rows("/plots/drivetrain/motor_limit_nm", "Scalars:scalars")
+    lim = recorded_run.sim.loop.wheels.limit_nm
+    assert all(row == [lim, -lim] for row in limit)
+    assert max(abs(m) for row in motors for m in row) <= lim + 1e-9
+
+
+def test_infraction_log_and_map_markers(recorded_run):
+    events = recorded_run.result.events
+    infractions = [e for e in events if e.kind in E.INFRACTION_KINDS]
+    assert [e.kind for e in infractions] == list(INFRACTIONS)
+    times, texts = recorded_run.contents.rows(f"/{E.LOG_INFRACTIONS}", "TextLog:text", True)
+    _, levels = recorded_run.contents.rows(f"/{E.LOG_INFRACTIONS}", "TextLog:level", True)
+    from_card = [
+        i for i in recorded_run.card.get("infractions", []) if i["kind"] == "missed_checkpoint"
+    ]
+    assert len(texts) == len(infractions) + len(from_card)
+    logged = [(t, s) for t, s in zip(times, texts, strict=True) if not s.startswith("missed")]
+    for (t, text), e in zip(logged, infractions, strict=True):
+        assert t == _ns(e.t)
+        assert text.startswith(f"{e.kind} at ({e.x:.2f}, {e.y:.2f}) m")
+    assert set(levels) == {"WARN"}
+    _, others = recorded_run.contents.rows(f"/{E.LOG_EVENTS}", "TextLog:text", True)
+    assert [t.split()[0] for t in others] == [
+        e.kind for e in events if e.kind not in E.INFRACTION_KINDS
+    ]
+    # Markers accumulate: the last row holds every marked event, at its place.
+    _, marks = recorded_run.contents.rows(f"/{E.EVENT_MARKS}", "Points3D:positions")
+    _, labels = recorded_run.contents.rows(f"/{E.EVENT_MARKS}", "Points3D:labels")
+    marked = [e for e in events if not e.kind.endswith(("_exit", "_release"))]
+    assert labels[-1][: len(marked)] == [e.kind for e in marked]
+    for p, e in zip(marks[-1], marked, strict=False):
+        assert p[:2] == pytest.approx([e.x, e.y], abs=1e-5)
+    assert [len(m) for m in marks] == list(range(1, len(marks) + 1))
+
+
+def test_indicator_turns_red_when_the_event_says(recorded_run):
+    red = next(e for e in recorded_run.result.events if e.kind == "indicator_red")
+    times, colors = recorded_run.contents.rows(
+        f"/{E.indicator_entity(0)}", "Ellipsoids3D:colors", True
+    )
+    assert list(times) == [0, _ns(red.t)]
+    green, red_color = colors
+    assert (green >> 16) & 0xFF > (green >> 24) & 0xFF  # RGBA packed: green channel dominates
+    assert (red_color >> 24) & 0xFF > (red_color >> 16) & 0xFF  # red channel dominates
+
+
+def test_trail_pieces_cover_the_path(recorded_run):
+    temporal, result = recorded_run.contents.temporal, recorded_run.result
+    pieces = sorted(e for e in temporal if e.startswith(f"/{E.TRAIL}/") and e[-4:].isdigit())
+    assert pieces
+    strips = [np.array(temporal[e]["LineStrips3D:strips"][0][0]) for e in pieces]  # row 0, strip 0
+    for a, b in itertools.pairwise(strips):
+        np.testing.assert_array_equal(a[-1], b[0])  # pieces join up
+    start = recorded_run.sim.course.start
+    assert strips[0][0][:2] == pytest.approx([start.x, start.y], abs=0.01)
+    assert strips[-1][-1][:2] == pytest.approx([result.x, result.y], abs=1e-5)
+    path = np.concatenate(strips)[:, :2]
+    length = np.hypot(*np.diff(path, axis=0).T).sum()
+    frames = recorded_run.frames
+    exact = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in itertools.pairwise(frames))
+    assert length == pytest.approx(exact, rel=0.02)
+
+
+def test_recording_properties_explain_the_file(recorded_run):
+    sim, card = recorded_run.sim, recorded_run.card
+    props = read_properties(recorded_run.path)
+    assert props["course"]["yaml"] == sim.course.source_text
+    assert props["course"]["name"] == "braking"
+    assert props["rider"]["name"] == sim.profile.name
+    if sim.profile.source_text:
+        assert props["rider"]["yaml"] == sim.profile.source_text
+    assert props["control"]["scheme"] == sim.loop.scheme_name
+    assert json.loads(props["control"]["sensitivities"]) == sim.loop.sensitivities()
+    assert props["run"]["seed"] == sim.seed == 3
+    assert props["run"]["package_version"] == pure_courses.__version__
+    assert props["run"]["policy"] == "TimelinePolicy"
+    assert json.loads(props["score_card"]["json"]) == card
+    assert props["score_card"]["completed"] == card["completed"]
+    assert (
+        props[""]["RecordingInfo:name"] == f"braking · {sim.profile.name} · {sim.loop.scheme_name}"
+    )
+    doc = recorded_run.contents.static[f"/{E.SCORE_CARD}"]["TextDocument:text"][0]
+    assert doc.startswith("# Score")
+
+
+def test_blueprint_is_in_the_file_and_shows_what_was_logged(recorded_run):
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(recorded_run.path))
+    assert reader.recordings()[0].application_id == E.APP_ID
+    (blueprint,) = reader.blueprints()  # the default blueprint travels with the recording
+    views = {}
+    for chunk in reader.stream(store=blueprint):
+        batch = chunk.to_record_batch()
+        if "ViewBlueprint:space_origin" in batch.schema.names:
+            kind = batch.column("ViewBlueprint:class_identifier").to_pylist()[-1][0]
+            origin = batch.column("ViewBlueprint:space_origin").to_pylist()[-1][0]
+            views.setdefault(kind, []).append(origin)
+    assert views["3D"] == [f"/{E.MAP}"]
+    assert views["TextLog"] == ["/log"] and views["TextDocument"] == [f"/{E.SCORE_CARD}"]
+    entities = set(recorded_run.contents.static) | set(recorded_run.contents.temporal)
+    for origin in views["TimeSeries"]:  # every plot shows something that was logged
+        assert any(e == origin or e.startswith(origin + "/") for e in entities), origin
+    for plane in ("sagittal", "frontal"):
+        assert {f"/plots/{plane}/angles_deg", f"/plots/{plane}/moments_nm"} <= set(
+            views["TimeSeries"]
+        )
+    plotted = [e for e in recorded_run.contents.temporal if e.startswith("/plots/")]
+    for entity in plotted:  # and every logged series has a plot
+        assert any(entity == o or entity.startswith(o + "/") for o in views["TimeSeries"]), entity
+
+
+def test_the_sink_changes_nothing_in_the_run(tmp_path):
+    plain, recorded = braking_simulation(), braking_simulation()
+    a, b = FrameLog(), FrameLog()
+    plain.add_observer(a)
+    recorded.add_observer(b)
+    attach_rerun(recorded, str(tmp_path / "run.rrd"), chunk_s=0.3)
+    ra, rb = plain.run(), recorded.run()
+    assert len(a.frames) == len(b.frames) > 500
+    assert a.frames == b.frames  # every field of every frame, events included
+    assert (ra.reason, ra.t, ra.x, ra.y, ra.events) == (rb.reason, rb.t, rb.x, rb.y, rb.events)
+
+
+def test_restart_begins_a_new_recording(tmp_path):
+    sim = braking_simulation()
+    sink = attach_rerun(sim, str(tmp_path / "practice.rrd"))
+    sim.run(max_time=0.5)
+    sim.reset()
+    sim.run(max_time=0.3)
+    assert [p.name for p in sink.paths] == ["practice.rrd", "practice-2.rrd"]
+    first, second = (read_rrd(p) for p in sink.paths)
+    t1, _ = first.rows(f"/{E.SPEED}", "Scalars:scalars")
+    t2, _ = second.rows(f"/{E.SPEED}", "Scalars:scalars")
+    assert (len(t1), len(t2)) == (100, 60)
+    assert t2[0] == t1[0]  # the second run starts again at t = dt
+
+
+def test_a_reset_without_on_start_is_seen_from_the_steps(tmp_path):
+    sim = braking_simulation()
+    sink = attach_rerun(sim, str(tmp_path / "keys.rrd"), chunk_s=10.0)
+    for _ in range(50):
+        sim.step()
+    sim.reset()
+    for _ in range(30):
+        sim.step()
+    sink.close()
+    counts = [len(read_rrd(p).rows(f"/{E.SPEED}", "Scalars:scalars")[0]) for p in sink.paths]
+    assert counts == [50, 30]
+
+
+def test_score_card_from_a_callable_and_late_infractions(tmp_path):
+    card = {
+        "completed": False,
+        "reason": "request",
+        "score": 81.0,
+        "time_s": 0.2,
+        "terms": {"route_completion": 0.9, "missed_checkpoint": 0.9},
+        "metrics": {"max_speed_mps": 0.0, "braking_time_s": None},
+        "infractions": [
+            {"kind": "missed_checkpoint", "t": 0.2, "x": 2.2, "y": 3.0, "detail": "gate 0"}
+        ],
+    }
+    sim = braking_simulation()
+    attach_rerun(sim, str(tmp_path / "card.rrd"), score_card=lambda: card)
+    sim.run(max_time=0.2)
+    path = tmp_path / "card.rrd"
+    props = read_properties(path)
+    assert json.loads(props["score_card"]["json"]) == card
+    assert props["score_card"]["score"] == 81.0
+    contents = read_rrd(path)
+    _, texts = contents.rows(f"/{E.LOG_INFRACTIONS}", "TextLog:text", True)
+    assert texts == ["missed_checkpoint at (2.20, 3.00) m — gate 0"]
+    assert "| missed_checkpoint |" in contents.static[f"/{E.SCORE_CARD}"]["TextDocument:text"][0]
+
+
+def test_chunks_are_short_for_viewers_and_long_for_files(tmp_path):
+    sim = braking_simulation()
+    sink = RerunSink(sim, str(tmp_path / "a.rrd"))
+    assert sink.chunk_rows == round(FILE_CHUNK_S * sim.config.control_hz)
+    sink.close()
+    assert LIVE_CHUNK_S < FILE_CHUNK_S
+
+
+def test_bad_targets_are_one_line_errors(tmp_path):
+    sim = braking_simulation()
+    with pytest.raises(PureCoursesError, match=r"directory .* does not exist"):
+        attach_rerun(sim, str(tmp_path / "missing" / "x.rrd"))
+    with pytest.raises(PureCoursesError, match=r"expected PATH\.rrd, spawn or connect"):
+        attach_rerun(sim, "out.txt")
+    assert sim.observers == []
+
+
+def test_connect_to_nothing_fails_at_once(tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a free port with nobody listening
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    with pytest.raises(PureCoursesError, match=f"no Rerun viewer listens at 127.0.0.1:{port}"):
+        attach_rerun(braking_simulation(), f"connect={port}")
+
+
+def test_a_run_without_an_end_is_closed_at_exit(tmp_path):
+    """A practice window closed mid-run: the interpreter's exit still finishes the file."""
+    path = tmp_path / "unfinished.rrd"
+    code = (
+        "import sys; sys.path.insert(0, sys.argv[2]);"
+        "from conftest import braking_simulation;"
+        "from pure_courses.telemetry import attach_rerun;"
+        "sim = braking_simulation(); attach_rerun(sim, sys.argv[1]);"
+        "[sim.step() for _ in range(50)]"
+    )
+    here = str(Path(__file__).parent)
+    subprocess.run([sys.executable, "-c", code, str(path), here], check=True, timeout=120)
+    from rerun.chunk import RrdReader
+
+    RrdReader(str(path)).store()  # reads the footer's manifest: the file was finalised
+    times, _ = read_rrd(path).rows(f"/{E.SPEED}", "Scalars:scalars")
+    assert len(times) == 50
