@@ -41,7 +41,7 @@ from typing import Any
 import yaml
 
 from pure_courses.control.schemes import SCHEMES
-from pure_courses.errors import ConfigError, PureCoursesError
+from pure_courses.errors import ConfigError, PureCoursesError, read_text
 from pure_courses.paths import courses_dir
 from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, run_once
 from pure_courses.scoring import METRIC_UNITS, PENALISED
@@ -182,9 +182,7 @@ def load_batch_spec(path: str | Path) -> BatchSpec:
     """Read and validate a batch spec file (one-line errors naming the key)."""
     source = str(path)
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except OSError as exc:
-        raise ConfigError(source, "", f"cannot read file ({exc.strerror})") from None
+        data = yaml.safe_load(read_text(path, "a batch spec"))
     except yaml.YAMLError as exc:
         raise ConfigError(source, "", f"invalid YAML: {' '.join(str(exc).split())}") from None
     if not isinstance(data, dict):
@@ -238,16 +236,12 @@ def load_batch_spec(path: str | Path) -> BatchSpec:
 
 def _policy(value: Any, source: str) -> tuple[str, tuple[tuple[str, Any], ...]]:
     """``policy: NAME``, ``policy: FILE.yaml`` or ``policy: {name: NAME, option: value...}``."""
-    from pure_courses.runner import load_policy_spec
+    from pure_courses.runner import frozen, load_policy_spec
 
     if isinstance(value, str):
         name, options = load_policy_spec(value)
         return name, tuple(sorted(options.items()))
     if isinstance(value, dict) and isinstance(value.get("name"), str):
-
-        def frozen(v):
-            return tuple(frozen(x) for x in v) if isinstance(v, list) else v
-
         return value["name"], tuple(sorted((k, frozen(v)) for k, v in value.items() if k != "name"))
     raise ConfigError(source, "policy", "expected a policy name or {name: NAME, options...}")
 

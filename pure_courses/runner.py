@@ -61,12 +61,10 @@ def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
         return text, {}
     import yaml
 
-    from pure_courses.errors import ConfigError
+    from pure_courses.errors import ConfigError, read_text
 
     try:
-        data = yaml.safe_load(Path(text).read_text())
-    except OSError as exc:
-        raise ConfigError(text, "", f"cannot read policy file ({exc.strerror})") from None
+        data = yaml.safe_load(read_text(text, "a policy file"))
     except yaml.YAMLError as exc:
         raise ConfigError(text, "", f"invalid YAML: {' '.join(str(exc).split())}") from None
     if not isinstance(data, dict) or not isinstance(data.get("name"), str):
@@ -74,10 +72,12 @@ def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
             text, "name", "a policy file is a mapping with the policy's name and its options"
         )
 
-    def frozen(v):
-        return tuple(frozen(x) for x in v) if isinstance(v, list) else v
-
     return data["name"], {k: frozen(v) for k, v in data.items() if k != "name"}
+
+
+def frozen(value: Any) -> Any:
+    """Lists (nested) as tuples, so options can sit in a frozen, hashable run spec."""
+    return tuple(frozen(x) for x in value) if isinstance(value, list) else value
 
 
 def build_simulation(

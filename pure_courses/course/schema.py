@@ -37,7 +37,7 @@ from pure_courses.course.spec import (
     index_key,
     join_key,
 )
-from pure_courses.errors import ConfigError
+from pure_courses.errors import ConfigError, read_text
 
 __all__ = [
     "Arena",
@@ -737,16 +737,7 @@ def load_course(path: str | Path) -> Course:
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(source, "", "no such file") from None
-    except IsADirectoryError:
-        raise ConfigError(source, "", "is a directory, not a course file") from None
-    except UnicodeDecodeError:
-        raise ConfigError(source, "", "is not UTF-8 text") from None
-    except OSError as err:
-        raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None
+    text = read_text(path, "a course file")
     data = load_yaml(text, source)
     if data is None:
         raise ConfigError(

@@ -10,11 +10,10 @@ from __future__ import annotations
 from dataclasses import MISSING, dataclass, fields, replace
 from functools import lru_cache
 from importlib import resources
-from pathlib import Path
 
 import yaml
 
-from pure_courses.errors import ConfigError
+from pure_courses.errors import ConfigError, read_text
 
 __all__ = [
     "UPPER_BODY_MASS_FRACTION",
@@ -213,10 +212,7 @@ def load_drivetrain(path: str | None = None) -> Drivetrain:
         source = "pure_courses/data/drivetrain.yaml"
     else:
         source = str(path)
-        try:
-            text = Path(path).read_text()
-        except OSError as exc:
-            raise ConfigError(source, "", f"cannot read file ({exc.strerror})") from None
+        text = read_text(path, "a drivetrain file")
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:

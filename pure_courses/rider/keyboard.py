@@ -36,7 +36,7 @@ from typing import Any
 
 import yaml
 
-from pure_courses.errors import ConfigError, PureCoursesError
+from pure_courses.errors import ConfigError, PureCoursesError, read_text
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.registry import register_policy
 
@@ -139,12 +139,7 @@ def load_key_script(path: str | Path) -> list[KeyEvent]:
     """
     path = Path(path)
     source = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(source, "", "no such file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(source, "", f"cannot read: {err}") from None
+    text = read_text(path, "a key script")
     try:
         if path.suffix.lower() == ".json":
             data = json.loads(text)
