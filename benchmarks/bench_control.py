@@ -22,9 +22,10 @@ def main() -> None:
     prof = load_profile("nominal")
     print("closed-loop control period (5 ms), median of 7 batches of 2000 periods")
     for label, cfg in (
-        ("rk4 x1, no noise", LoopConfig()),
-        ("rk4 x1, sensor noise on", LoopConfig(sensors=SensorConfig(noise=SensorNoise.typical()))),
-        ("euler x5, no noise", LoopConfig(integrator="euler", substeps=5)),
+        ("default (midpoint x1)", LoopConfig()),
+        ("midpoint x1, sensor noise", LoopConfig(sensors=SensorConfig(noise=SensorNoise.typical()))),
+        ("rk4 x1", LoopConfig(integrator="rk4")),
+        ("euler x5", LoopConfig(integrator="euler", substeps=5)),
     ):
         loop = ClosedLoop(prof, "hacs3", config=cfg)
         t = median_time(lambda loop=loop: loop.step(0.12, 0.03, 0.1), number=2000)
@@ -37,8 +38,12 @@ def main() -> None:
         "balance, one plane": lambda: loop.plane_f.update(0.01, 0.02, 3.0, 0.2),
         "omniwheel saturation": lambda: loop.wheels.saturate(10.0, 5.0, 2.0),
         "dynamics, both planes": lambda: (
-            loop.model.step(loop.x_f, 3.0, 1.0, 0.0, 0.005, 1, "rk4"),
-            loop.model.step(loop.x_l, 3.0, 1.0, 0.0, 0.005, 1, "rk4"),
+            loop.model.step(loop.x_f, 3.0, 1.0, 0.0, 0.005, 1, "midpoint"),
+            loop.model.step(loop.x_l, 3.0, 1.0, 0.0, 0.005, 1, "midpoint"),
+        ),
+        "spin + yaw": lambda: (
+            loop.spin.update(0.1, 0.0, 0.0),
+            loop.yaw_model.step(0.0, 0.0, 2.0, 0.005),
         ),
     }
     for name, fn in parts.items():

@@ -174,6 +174,8 @@ class Simulation:
         m_eff = self.loop.model.wall_effective_mass()
         self.world = World(course, self.loop.params.footprint_radius_m, m_eff, cfg.dt)
         self._fall = math.radians(cfg.fall_tilt_deg)
+        self._indicators = bool(course.indicators)
+        self._clearance_every = cfg.clearance_every
         self._rider_every = cfg.rider_every
         self.observers: list[object] = []
         self._frame_obs: list = []
@@ -203,6 +205,7 @@ class Simulation:
         self.step_index = 0
         self.t = 0.0
         self.target = (0.0, 0.0, 0.0)
+        self._v = (0.0, 0.0)  # device velocity at the start of the next period [m/s, world]
         self.clearance = self.world.clearance()
         self.events: list[Event] = []
         self.result: RunResult | None = None
@@ -217,7 +220,7 @@ class Simulation:
     def _update_perception(self) -> None:
         p, lp, w = self.perception, self.loop, self.world
         p.t = self.t
-        p.x, p.y = w.position
+        p.x, p.y = w.pos
         p.psi = lp.psi
         p.vx, p.vy = lp.velocity_world()
         p.v_f, p.v_l = lp.r * lp.x_f[3], lp.r * lp.x_l[3]
@@ -239,23 +242,23 @@ class Simulation:
         lean_f, lean_l, twist = self.target
         # World first, at the velocity the period starts with: the wall's impulse for this period
         # then acts on the dynamics over the same period (no double counting one step later).
-        vx, vy = lp.velocity_world()
-        events = w.step(vx, vy)
-        fx, fy = w.force
-        c, s = math.cos(lp.psi), math.sin(lp.psi)
-        normal = None
-        if w.in_wall_contact:
+        events = w.step(*self._v)
+        if w.in_contact_now:
+            fx, fy = w.force
+            c, s = math.cos(lp.psi), math.sin(lp.psi)
             nx, ny = w.wall_normal
             normal = (c * nx + s * ny, -s * nx + c * ny)
-        lp.step(lean_f, lean_l, twist, c * fx + s * fy, -s * fx + c * fy, wall_normal=normal)
-        lp.pos_x, lp.pos_y = w.position
-        vx, vy = lp.velocity_world()
-        speed = lp.speed
-        if self.course.indicators:
+            lp.step(lean_f, lean_l, twist, c * fx + s * fy, -s * fx + c * fy, wall_normal=normal)
+        else:
+            lp.step(lean_f, lean_l, twist)
+        lp.pos_x, lp.pos_y = w.pos
+        self._v = vx, vy = lp.velocity_world()
+        speed = lp.r * math.hypot(lp.x_f[3], lp.x_l[3])
+        if self._indicators:
             w.update_indicators(speed)
         self.step_index += 1
         self.t = w.t
-        if self.step_index % self.config.clearance_every == 0:
+        if self.step_index % self._clearance_every == 0:
             self.clearance = w.clearance()
         end = self._end_reason()
         if end is not None:

@@ -161,7 +161,7 @@ class World:
         body.velocity = self._v_cmd
 
     def _where(self) -> tuple[float, float]:
-        p = self.body.position
+        p = self.body.position  # inside a step (callbacks) pymunk has already moved the body
         return p.x, p.y
 
     def _begin(self, arb: pymunk.Arbiter, space, data) -> None:
@@ -218,6 +218,7 @@ class World:
         nx, ny = arb.normal  # from the device into the wall
         self._nx += nx
         self._ny += ny
+        self._solved = True
 
     # ------------------------------------------------------------------ stepping
     def reset(self, t: float = 0.0) -> None:
@@ -225,6 +226,7 @@ class World:
         self._resetting = True
         start = self.course.start
         self.body.position = (start.x, start.y)
+        self.pos = (start.x, start.y)
         self.body.velocity = (0.0, 0.0)
         self._v_cmd = (0.0, 0.0)
         self.space.reindex_shapes_for_body(self.body)
@@ -233,8 +235,10 @@ class World:
         self._steps = 0
         self._t_next = t
         self._jx = self._jy = self._nx = self._ny = 0.0
+        self._solved = False
         self.force = (0.0, 0.0)
         self.wall_normal = (0.0, 0.0)
+        self.in_contact_now = False
         self.events: list[Event] = []
         self.gates_passed: list[int] = []
         self.indicator_red = [False] * len(self.course.indicators)
@@ -249,7 +253,12 @@ class World:
 
     @property
     def position(self) -> tuple[float, float]:
-        return self._where()
+        """Where pymunk has the device centre [m] (read once per step: :attr:`pos`)."""
+        return self.pos
+
+    def _read_position(self) -> None:
+        p = self.body.position
+        self.pos = (p.x, p.y)
 
     @property
     def in_wall_contact(self) -> bool:
@@ -264,9 +273,10 @@ class World:
         """Advance the world one ``dt`` with the device driven at ``(vx, vy)`` [m/s] (world frame).
 
         ``speed`` [m/s], when given, updates the indicators at the end of the step (the loop gives
-        it separately, once the dynamics have advanced). Returns the events of this step. Afterwards ``position`` is where pymunk put the device and
-        ``force`` the mean wall force on it over the step [N, world frame] and ``wall_normal`` the
-        unit normal from the device into the walls it touches (zero when it touches none).
+        it separately, once the dynamics have advanced). Returns the events of this step.
+        Afterwards ``pos`` is where pymunk put the device, ``in_contact_now`` whether it touches a
+        wall, ``force`` the mean wall force on it over the step [N, world frame] and
+        ``wall_normal`` the unit normal from the device into the walls (zero when none).
         """
         dt = self.dt
         self._steps += 1
@@ -279,10 +289,18 @@ class World:
             body.velocity = ((p1[0] - p0.x) / dt, (p1[1] - p0.y) / dt)
         self._v_cmd = (vx, vy)
         self._jx = self._jy = self._nx = self._ny = 0.0
+        self._solved = False
         self.space.step(dt)
-        self.force = (self._jx / dt, self._jy / dt)
-        norm = math.hypot(self._nx, self._ny)
-        self.wall_normal = (self._nx / norm, self._ny / norm) if norm > 0.0 else (0.0, 0.0)
+        self._read_position()
+        if self._solved:  # post_solve ran: the device touches a wall this step
+            self.force = (self._jx / dt, self._jy / dt)
+            norm = math.hypot(self._nx, self._ny) or 1.0
+            self.wall_normal = (self._nx / norm, self._ny / norm)
+            self.in_contact_now = True
+        else:
+            self.force = (0.0, 0.0)
+            self.wall_normal = (0.0, 0.0)
+            self.in_contact_now = False
         self.t = t1
         # Keep projected obstacles exactly on their paths (no drift from integrating velocity).
         for i, (body, ob) in enumerate(
