@@ -155,6 +155,8 @@ class World:
             self.space.add(body, shape)
             self._info[shape] = (PROJECTED, i)
             self.projected_bodies.append(body)
+        self._projected = list(zip(self.projected_bodies, course.projected_obstacles, strict=True))
+        self._next_positions = [(0.0, 0.0)] * len(self._projected)
 
     # ------------------------------------------------------------------ pymunk callbacks
     def _drive(self, body, gravity, damping, dt) -> None:
@@ -283,10 +285,11 @@ class World:
         t1 = self._t0 + self._steps * dt  # exact multiples of dt, no running sum
         self._t_next = t1
         self.events = []
-        for body, ob in zip(self.projected_bodies, self.course.projected_obstacles, strict=True):
-            p0 = body.position
-            p1 = ob.position(t1)
-            body.velocity = ((p1[0] - p0.x) / dt, (p1[1] - p0.y) / dt)
+        nxt = self._next_positions
+        for i, (body, ob) in enumerate(self._projected):
+            p0 = self.projected_positions[i]
+            p1 = nxt[i] = ob.position(t1)
+            body.velocity = ((p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt)
         self._v_cmd = (vx, vy)
         self._jx = self._jy = self._nx = self._ny = 0.0
         self._solved = False
@@ -303,12 +306,9 @@ class World:
             self.in_contact_now = False
         self.t = t1
         # Keep projected obstacles exactly on their paths (no drift from integrating velocity).
-        for i, (body, ob) in enumerate(
-            zip(self.projected_bodies, self.course.projected_obstacles, strict=True)
-        ):
-            p = ob.position(t1)
-            body.position = p
-            self.projected_positions[i] = p
+        for i, (body, _) in enumerate(self._projected):
+            body.position = nxt[i]
+            self.projected_positions[i] = nxt[i]
         if speed is not None:
             self.update_indicators(speed)
         return self.events
