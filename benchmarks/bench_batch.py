@@ -40,15 +40,22 @@ def overhead(repeat: int) -> tuple[float, float]:
             t0 = time.perf_counter()
             execute(run)
             t_exec = time.perf_counter() - t0
+            t1 = time.perf_counter()
             course = load_course(run.course)
             sim = Simulation(
                 course, load_profile(run.rider), make_policy(run.policy), run.scheme, seed=run.seed
             )
-            t1 = time.perf_counter()
+            t2 = time.perf_counter()
             sim.run()
-            t_bare = time.perf_counter() - t1
-            extra.append((t_exec - t_bare, t_exec))
-    return statistics.median(e for e, _ in extra), statistics.median(e / t for e, t in extra)
+            t3 = time.perf_counter()
+            bare, setup = t3 - t2, t2 - t1
+            extra.append((t_exec - bare, t_exec, setup, t_exec - bare - setup))
+    print(
+        f"  of which loading files + building the sim and policy: median "
+        f"{statistics.median(e[2] for e in extra) * 1e3:.0f} ms; scoring + row: "
+        f"{statistics.median(e[3] for e in extra) * 1e3:.0f} ms"
+    )
+    return statistics.median(e[0] for e in extra), statistics.median(e[0] / e[1] for e in extra)
 
 
 def main() -> None:

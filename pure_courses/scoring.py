@@ -199,6 +199,7 @@ class ScoreKeeper:
         self.max_tilt = 0.0
         self.lean = [math.inf, -math.inf, math.inf, -math.inf]  # sag min/max, front min/max
         self.max_phri = 0.0
+        self._max_phri2 = 0.0
         self.dtau2_sum = 0.0
         self.n_dtau = 0
         self.infractions: list[Infraction] = []
@@ -212,44 +213,70 @@ class ScoreKeeper:
         self._j_prev = None
 
     def on_frame(self, f) -> None:
+        # Per-frame work is kept to comparisons and a few multiplications: this runs 200 times
+        # per simulated second in every batch run.
         self.n += 1
         x, y = f.x, f.y
-        if self.prev is not None:
-            t0, x0, y0, tf0, tl0 = self.prev
-            self.path += math.hypot(x - x0, y - y0)
+        prev = self.prev
+        tau = f.tau
+        if prev is not None:
+            t0, x0, y0, tf0, tl0 = prev
+            dx, dy = x - x0, y - y0
+            self.path += math.sqrt(dx * dx + dy * dy)
             dt = f.t - t0
             if dt > 0:
-                self.dtau2_sum += ((f.tau[0] - tf0) / dt) ** 2 + ((f.tau[1] - tl0) / dt) ** 2
+                rf, rl = (tau[0] - tf0) / dt, (tau[1] - tl0) / dt
+                self.dtau2_sum += rf * rf + rl * rl
                 self.n_dtau += 1
-        self.prev = (f.t, x, y, f.tau[0], f.tau[1])
+        self.prev = (f.t, x, y, tau[0], tau[1])
         self.t = f.t
-        self.speed_sum += f.speed
-        self.max_speed = max(self.max_speed, f.speed)
-        self.min_clearance = min(self.min_clearance, f.clearance)
+        speed = f.speed
+        self.speed_sum += speed
+        if speed > self.max_speed:
+            self.max_speed = speed
+        if f.clearance < self.min_clearance:
+            self.min_clearance = f.clearance
         if self.n % ROUTE_EVERY == 1:  # the route geometry at 50 Hz is plenty
             s, d = _closest_on_route(self._route, x, y)
-            self.progress = max(self.progress, s)
+            if s > self.progress:
+                self.progress = s
             self.lat2_sum += d * d
             self.n_lat += 1
-        self.max_tilt = max(self.max_tilt, abs(f.plane_f[1]), abs(f.plane_l[1]))
+        pf, pl = f.plane_f, f.plane_l
+        tilt = pf[1] if pf[1] > -pf[1] else -pf[1]
+        if tilt > self.max_tilt:
+            self.max_tilt = tilt
+        tilt = pl[1] if pl[1] > -pl[1] else -pl[1]
+        if tilt > self.max_tilt:
+            self.max_tilt = tilt
         lean = self.lean
-        zf, zl = f.plane_f[2], f.plane_l[2]
-        lean[0], lean[1] = min(lean[0], zf), max(lean[1], zf)
-        lean[2], lean[3] = min(lean[2], zl), max(lean[3], zl)
-        self.max_phri = max(self.max_phri, math.hypot(f.tau_R[0], f.tau_R[1]))
-        for e in f.events:
-            kind = INFRACTION_EVENTS.get(e.kind)
-            if kind is not None:
-                self.infractions.append(Infraction(kind, e.t, e.x, e.y, e.detail, e.value))
-            elif e.kind == "checkpoint":
-                self.gates.add(e.index)
-            elif e.kind == "indicator_red" and self.red_t is None:
-                self.red_t, self.red_xy, self.red_phi = e.t, (e.x, e.y), f.plane_f[0]
-        self._braking(f)
+        zf, zl = pf[2], pl[2]
+        if zf < lean[0]:
+            lean[0] = zf
+        if zf > lean[1]:
+            lean[1] = zf
+        if zl < lean[2]:
+            lean[2] = zl
+        if zl > lean[3]:
+            lean[3] = zl
+        tr = f.tau_R
+        phri2 = tr[0] * tr[0] + tr[1] * tr[1]
+        if phri2 > self._max_phri2:
+            self._max_phri2 = phri2
+            self.max_phri = math.sqrt(phri2)
+        if f.events:
+            for e in f.events:
+                kind = INFRACTION_EVENTS.get(e.kind)
+                if kind is not None:
+                    self.infractions.append(Infraction(kind, e.t, e.x, e.y, e.detail, e.value))
+                elif e.kind == "checkpoint":
+                    self.gates.add(e.index)
+                elif e.kind == "indicator_red" and self.red_t is None:
+                    self.red_t, self.red_xy, self.red_phi = e.t, (e.x, e.y), pf[0]
+        if self.red_t is not None and self.stop_t is None:
+            self._braking(f)
 
     def _braking(self, f) -> None:
-        if self.red_t is None or self.stop_t is not None:
-            return
         ph = f.plane_f
         s_cost = (
             self._q_zeta * ph[2] ** 2

@@ -228,8 +228,8 @@ class Simulation:
         p.psi_dot = lp.psi_dot
         p.lean_f, p.lean_l, p.twist = lp.x_f[2], lp.x_l[2], lp.torso.delta
         p.tilt_f, p.tilt_l = lp.x_f[1], lp.x_l[1]
-        p.indicator_red = tuple(w.indicator_red)
-        p.projected = tuple(w.projected_positions)
+        p.indicator_red = w.indicator_red
+        p.projected = w.projected_positions
         p.gates_passed = tuple(w.gates_passed)
 
     # ------------------------------------------------------------------ stepping
@@ -295,31 +295,31 @@ class Simulation:
         lp, w = self.loop, self.world
         sens = lp.sensors
         return Frame(
-            step=self.step_index,
-            t=self.t,
-            x=lp.pos_x,
-            y=lp.pos_y,
-            psi=lp.psi,
-            vx=vx,
-            vy=vy,
-            speed=speed,
-            speed_cmd=lp.r * math.hypot(lp.plane_f.phi_dot_c, lp.plane_l.phi_dot_c),
-            psi_dot=lp.psi_dot,
-            plane_f=lp.x_f,
-            plane_l=lp.x_l,
-            twist=lp.torso.delta,
-            target=self.target,
-            tau_R=(lp.torso.tau_R_f, lp.torso.tau_R_l),
-            tau_p=(sens.tau_p_f, sens.tau_p_l),
-            tau=(lp.tau_f, lp.tau_l, lp.tau_z),
-            motors=lp.motors,
-            f_wall=(lp.f_ext_f, lp.f_ext_l),
-            in_contact=w.in_wall_contact,
-            clearance=self.clearance,
-            indicator_red=tuple(w.indicator_red),
-            projected=tuple(w.projected_positions),
-            events=tuple(events),
-        )
+            self.step_index,
+            self.t,
+            lp.pos_x,
+            lp.pos_y,
+            lp.psi,
+            vx,
+            vy,
+            speed,
+            lp.r * math.hypot(lp.plane_f.phi_dot_c, lp.plane_l.phi_dot_c),
+            lp.psi_dot,
+            lp.x_f,
+            lp.x_l,
+            lp.torso.delta,
+            self.target,
+            (lp.torso.tau_R_f, lp.torso.tau_R_l),
+            (sens.tau_p_f, sens.tau_p_l),
+            (lp.tau_f, lp.tau_l, lp.tau_z),
+            lp.motors,
+            (lp.f_ext_f, lp.f_ext_l),
+            w.in_contact_now,
+            self.clearance,
+            w.indicator_red,
+            w.projected_positions,
+            tuple(events) if events else (),
+        )  # positional, in field order: keyword construction costs several µs per frame
 
     def run(self, max_time: float | None = None) -> RunResult:
         """Run to the end (or for ``max_time`` [s] of simulated time, then reason ``request``)."""

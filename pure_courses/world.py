@@ -243,8 +243,8 @@ class World:
         self.in_contact_now = False
         self.events: list[Event] = []
         self.gates_passed: list[int] = []
-        self.indicator_red = [False] * len(self.course.indicators)
-        self.projected_positions = [ob.position(t) for ob in self.course.projected_obstacles]
+        self.indicator_red: tuple[bool, ...] = (False,) * len(self.course.indicators)
+        self.projected_positions = tuple(ob.position(t) for ob in self.course.projected_obstacles)
         for body, pos in zip(self.projected_bodies, self.projected_positions, strict=True):
             body.position = pos
             body.velocity = (0.0, 0.0)
@@ -279,6 +279,8 @@ class World:
         Afterwards ``pos`` is where pymunk put the device, ``in_contact_now`` whether it touches a
         wall, ``force`` the mean wall force on it over the step [N, world frame] and
         ``wall_normal`` the unit normal from the device into the walls (zero when none).
+        ``indicator_red`` and ``projected_positions`` are tuples, replaced (never mutated) when
+        they change, so frames and perceptions can share them.
         """
         dt = self.dt
         self._steps += 1
@@ -306,9 +308,10 @@ class World:
             self.in_contact_now = False
         self.t = t1
         # Keep projected obstacles exactly on their paths (no drift from integrating velocity).
-        for i, (body, _) in enumerate(self._projected):
-            body.position = nxt[i]
-            self.projected_positions[i] = nxt[i]
+        if nxt:
+            for i, (body, _) in enumerate(self._projected):
+                body.position = nxt[i]
+            self.projected_positions = tuple(nxt)
         if speed is not None:
             self.update_indicators(speed)
         return self.events
@@ -318,7 +321,9 @@ class World:
         events are added to this step's :attr:`events`."""
         for i, ind in enumerate(self.course.indicators):
             if not self.indicator_red[i] and speed > ind.threshold_mps:
-                self.indicator_red[i] = True
+                red = list(self.indicator_red)
+                red[i] = True
+                self.indicator_red = tuple(red)  # a new tuple: frames may hold the old one
                 x, y = self._where()
                 self.events.append(Event(self.t, "indicator_red", x, y, i, speed))
         return self.events
