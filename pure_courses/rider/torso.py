@@ -138,10 +138,13 @@ class TorsoLayer:
         step = p.lean_rate_max * self._dt
         lo_f, hi_f = p.sagittal_range
         lo_l, hi_l = p.frontal_range
-        target = min(hi_f, max(lo_f, lean_f))
-        self.ref_f += max(-step, min(step, target - self.ref_f))
-        target = min(hi_l, max(lo_l, lean_l))
-        self.ref_l += max(-step, min(step, target - self.ref_l))
+        # Lean references: the delayed targets within the ROM, moving at most at the lean rate.
+        target = hi_f if lean_f > hi_f else (lo_f if lean_f < lo_f else lean_f)
+        d = target - self.ref_f
+        self.ref_f += step if d > step else (-step if d < -step else d)
+        target = hi_l if lean_l > hi_l else (lo_l if lean_l < lo_l else lean_l)
+        d = target - self.ref_l
+        self.ref_l += step if d > step else (-step if d < -step else d)
         self.tau_R_active_f, self.tau_R_f = self._hip(
             self.ref_f, x_f[1], x_f[2], x_f[5], lo_f, hi_f
         )
@@ -149,9 +152,11 @@ class TorsoLayer:
             self.ref_l, x_l[1], x_l[2], x_l[5], lo_l, hi_l
         )
         # Twist: first-order toward the (range-limited) target, rate limited.
-        target = min(p.twist_max, max(-p.twist_max, twist))
+        tmax = p.twist_max
+        target = tmax if twist > tmax else (-tmax if twist < -tmax else twist)
         rate = (target - self.delta) / p.twist_time_constant_s
-        rate = max(-p.twist_rate_max, min(p.twist_rate_max, rate))
+        rmax = p.twist_rate_max
+        rate = rmax if rate > rmax else (-rmax if rate < -rmax else rate)
         self.delta += rate * self._dt
         self.delta_dot = rate
         return self.tau_R_f, self.tau_R_l
