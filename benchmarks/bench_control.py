@@ -23,7 +23,10 @@ def main() -> None:
     print("closed-loop control period (5 ms), median of 7 batches of 2000 periods")
     for label, cfg in (
         ("default (midpoint x1)", LoopConfig()),
-        ("midpoint x1, sensor noise", LoopConfig(sensors=SensorConfig(noise=SensorNoise.typical()))),
+        (
+            "midpoint x1, sensor noise",
+            LoopConfig(sensors=SensorConfig(noise=SensorNoise.typical())),
+        ),
         ("rk4 x1", LoopConfig(integrator="rk4")),
         ("euler x5", LoopConfig(integrator="euler", substeps=5)),
     ):
