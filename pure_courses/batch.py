@@ -448,7 +448,7 @@ def _ray(
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         if address:
             ray.init(address=address, log_to_driver=False)
-        else:  # a private local instance that listens on this machine only
+        else:  # a private local instance (the CLI runs it in a private network namespace)
             ray.init(
                 num_cpus=jobs,
                 include_dashboard=False,

@@ -197,6 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not hasattr(args, "func"):
         parser.print_help(sys.stderr)
         return EXIT_USER_ERROR
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for commands that re-exec
     try:
         return args.func(args)
     except PureCoursesError as err:

@@ -219,6 +219,53 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+_NETNS_FLAG = "PURE_COURSES_PRIVATE_NETNS"
+
+
+def _private_netns_prefix() -> list[str] | None:
+    """A command prefix that runs in a new network namespace with only loopback up, if this
+    machine lets us make one (root, util-linux ``unshare`` and iproute2 ``ip``)."""
+    import shutil
+    import subprocess
+
+    if not (shutil.which("unshare") and shutil.which("ip")):
+        return None
+    probe = subprocess.run(["unshare", "--net", "true"], capture_output=True)
+    if probe.returncode != 0:
+        return None
+    return ["unshare", "--net", "sh", "-c", 'ip link set lo up && exec "$@"', "--"]
+
+
+def _batch_in_private_netns(args: argparse.Namespace) -> int | None:
+    """Ray's own servers (gcs_server, raylet) bind every interface even with the node address set
+    to 127.0.0.1, so a local Ray instance runs the whole batch in a private network namespace,
+    where loopback is the only interface. Returns the exit code, or None to run here."""
+    import subprocess
+
+    if args.executor != "ray" or args.address or os.environ.get(_NETNS_FLAG) == "1":
+        return None
+    prefix = _private_netns_prefix()
+    if prefix is None:
+        print(
+            "warning: cannot make a private network namespace here (needs root and unshare); "
+            "Ray's servers will listen on all interfaces",
+            file=sys.stderr,
+        )
+        return None
+    print(
+        "ray: local instance in a private network namespace (listens on loopback only)",
+        file=sys.stderr,
+    )
+    env = dict(os.environ, **{_NETNS_FLAG: "1"})
+    proc = subprocess.Popen(
+        [*prefix, sys.executable, "-m", "pure_courses.cli", *args.argv], env=env
+    )
+    try:
+        return proc.wait()
+    except KeyboardInterrupt:  # the child got the same Ctrl-C and saves what finished
+        return proc.wait()
+
+
 def _batch(args: argparse.Namespace) -> int:
     from rich.console import Console
     from rich.progress import (
@@ -235,6 +282,9 @@ def _batch(args: argparse.Namespace) -> int:
 
     if args.jobs is not None and args.jobs < 1:
         raise PureCoursesError(f"--jobs: expected a whole number >= 1, got {args.jobs}")
+    code = _batch_in_private_netns(args)
+    if code is not None:
+        return code
     if args.spec:
         if args.courses or args.riders or args.schemes or args.sweep:
             raise PureCoursesError(

@@ -127,6 +127,10 @@ def test_a_failing_run_is_an_error_row_and_the_rest_complete(batch_dir):
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed")
 def test_ray_executor_gives_the_same_rows_as_local(batch_dir):
     cli("batch", "spec.yaml", "--jobs", "2", "--out", "local", "--no-progress", cwd=batch_dir)
-    cli("batch", "spec.yaml", "--jobs", "2", "--executor", "ray", "--out", "ray", "--no-progress",
-        cwd=batch_dir, timeout=600)  # fmt: skip
+    proc = cli("batch", "spec.yaml", "--jobs", "2", "--executor", "ray", "--out", "ray",
+               "--no-progress", cwd=batch_dir, timeout=600)  # fmt: skip
     assert rows(batch_dir / "ray") == rows(batch_dir / "local")
+    from pure_courses.cli_runs import _private_netns_prefix
+
+    if _private_netns_prefix() is not None:  # root with unshare: nothing listens beyond loopback
+        assert "private network namespace" in proc.stderr
