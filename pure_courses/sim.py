@@ -179,16 +179,20 @@ class Simulation:
         self._rider_every = cfg.rider_every
         self.observers: list[object] = []
         self._frame_obs: list = []
+        self._pre_step: list = []  # observers' before_step(sim), called at the start of a step
         self.perception = Perception(course=course)
         self.reset()
 
     # ------------------------------------------------------------------ observers
     def add_observer(self, observer: object) -> None:
         """Register an observer: any object with some of ``on_start(sim)``, ``on_frame(frame)``,
-        ``on_end(sim, result)``."""
+        ``on_end(sim, result)`` and ``before_step(sim)`` (called before each step, e.g. to see
+        or apply sensitivity changes made between steps)."""
         self.observers.append(observer)
         if hasattr(observer, "on_frame"):
             self._frame_obs.append(observer.on_frame)
+        if hasattr(observer, "before_step"):
+            self._pre_step.append(observer.before_step)
 
     def _notify(self, name: str, *args) -> None:
         for ob in self.observers:
@@ -236,6 +240,8 @@ class Simulation:
     def step(self) -> Frame | None:
         """Advance one control period; returns the frame (``None`` when nobody observes)."""
         lp, w = self.loop, self.world
+        for fn in self._pre_step:
+            fn(self)
         if self.step_index % self._rider_every == 0:
             self._update_perception()
             self.target = self.policy.decide(self.perception)

@@ -23,7 +23,8 @@ File layout (format version 1)::
      "result": {"reason": "goal", "t": 19.05, "steps": 3810, "x": 2.0, "y": 13.7}}
 
 ``course``/``profile`` carry ``"data"`` (the YAML mapping) instead of ``"text"`` when the object
-was not read from a file. Live changes of the sensitivities during a run are not recorded.
+was not read from a file. Live changes of the sensitivities during a run (practice mode's +/-)
+are recorded with the step before which they took effect, and replayed at the same step.
 """
 
 from __future__ import annotations
@@ -105,6 +106,8 @@ class Recording:
         Name of the policy that rode (informative).
     result : dict or None
         How the recorded run ended (reason, t, steps, x, y), if it ended.
+    sensitivity_changes : tuple of (int, dict)
+        Live changes: before control step ``n`` the sensitivities became ``dict``.
     """
 
     steps: tuple[int, ...]
@@ -123,6 +126,7 @@ class Recording:
     result: dict[str, Any] | None = None
     course_data: dict[str, Any] | None = None
     profile_data: dict[str, Any] | None = None
+    sensitivity_changes: tuple[tuple[int, dict[str, float]], ...] = ()
     source_path: str = field(default="<recording>", compare=False)
 
     @property
@@ -185,6 +189,7 @@ class Recording:
                 "twist": [v[2] for v in self.targets],
             },
             "result": self.result,
+            "sensitivity_changes": [[n, dict(v)] for n, v in self.sensitivity_changes],
         }
 
 
@@ -251,6 +256,8 @@ class Recorder:
         self.steps: list[int] = []
         self.targets: list[tuple[float, float, float]] = []
         self.result: dict[str, Any] | None = None
+        self.sensitivity_changes: list[tuple[int, dict[str, float]]] = []
+        self._last_sens: dict[str, float] = {}
 
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim`` and take its setup now (for front ends that step it themselves)."""
@@ -279,10 +286,21 @@ class Recorder:
             "package_version": pure_courses.__version__,
             "policy": getattr(sim.policy, "name", "") or type(sim.policy).__name__,
         }
+        self._last_sens = dict(sim.loop.sensitivities())
         if sim.step_index == 0:
             self.steps.clear()
             self.targets.clear()
+            self.sensitivity_changes.clear()
             self.result = None
+
+    def before_step(self, sim: Simulation) -> None:
+        """Note a live change of the sensitivities, with the step it takes effect before."""
+        if sim.step_index == 0 and self.sensitivity_changes:  # restarted
+            self.sensitivity_changes.clear()
+        sens = sim.loop.sensitivities()
+        if sens != self._last_sens:
+            self.sensitivity_changes.append((sim.step_index, dict(sens)))
+            self._last_sens = dict(sens)
 
     def on_frame(self, frame: Frame) -> None:
         """Keep the decision of a rider tick (frames come after the step they describe)."""
@@ -290,6 +308,7 @@ class Recorder:
             self.steps.clear()
             self.targets.clear()
             self.result = None
+            self._meta["sensitivities"] = dict(self._sim.loop.sensitivities())
         decided_at = frame.step - 1  # the frame comes after the step the decision started
         if decided_at % self._rider_every == 0:
             lean_f, lean_l, twist = frame.target
@@ -323,6 +342,7 @@ class Recorder:
             steps=tuple(self.steps),
             targets=tuple(self.targets),
             result=self.result,
+            sensitivity_changes=tuple(self.sensitivity_changes),
             source_path=str(self.path or "<recording>"),
             **self._meta,
         )
@@ -475,8 +495,43 @@ def load_recording(path: str | Path) -> Recording:
         package_version=str(doc["package_version"]),
         policy=str(doc.get("policy", "")),
         result=doc.get("result"),
+        sensitivity_changes=_sensitivity_changes(doc.get("sensitivity_changes", []), source),
         source_path=source,
     )
+
+
+def _sensitivity_changes(value: Any, source: str) -> tuple[tuple[int, dict[str, float]], ...]:
+    _check(isinstance(value, list), source, "sensitivity_changes", "expected a list")
+    out = []
+    for i, item in enumerate(value):
+        ok = (
+            isinstance(item, list)
+            and len(item) == 2
+            and isinstance(item[0], int)
+            and isinstance(item[1], dict)
+            and all(_number(v) for v in item[1].values())
+        )
+        _check(ok, source, f"sensitivity_changes[{i}]", "expected [step, {name: value}]")
+        out.append((item[0], {k: float(v) for k, v in item[1].items()}))
+    return tuple(out)
+
+
+class _SensitivityScript:
+    """Observer that applies recorded live sensitivity changes before their steps."""
+
+    def __init__(self, changes: tuple[tuple[int, dict[str, float]], ...]):
+        self.changes = changes
+        self._next = 0
+
+    def on_start(self, sim: Simulation) -> None:
+        self._next = 0
+
+    def before_step(self, sim: Simulation) -> None:
+        if sim.step_index == 0:
+            self._next = 0
+        while self._next < len(self.changes) and self.changes[self._next][0] <= sim.step_index:
+            sim.loop.set_sensitivities(**self.changes[self._next][1])
+            self._next += 1
 
 
 def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
@@ -499,7 +554,7 @@ def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
     config = rec.config()
     if config.rider_every != rec.rider_every:
         raise ConfigError(rec.source_path, "rider_every", "does not match sim_config's rates")
-    return Simulation(
+    sim = Simulation(
         rec.course(),
         rec.profile(),
         ReplayPolicy(rec),
@@ -508,3 +563,6 @@ def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
         seed=rec.seed,
         config=config,
     )
+    if rec.sensitivity_changes:
+        sim.add_observer(_SensitivityScript(rec.sensitivity_changes))
+    return sim

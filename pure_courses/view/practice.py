@@ -86,8 +86,7 @@ class PracticeSession:
     each restart, and ``on_end`` when an attempt ends (goal, fall, time limit, quit), so a recorder
     or a Rerun sink sees each attempt as a run. The card's run information carries the
     sensitivities the attempt ended with and its live changes (``sensitivity_changes``: time,
-    name, value). A recording keeps the sensitivities an attempt started with, so an attempt
-    changed live does not replay exactly; set :attr:`recording` to say so on screen.
+    name, value). A recorder records the live changes too, so a replay reproduces the attempt.
     """
 
     def __init__(
@@ -126,7 +125,7 @@ class PracticeSession:
         self._acc_s = 0.0
         self.lagging = False
         self.changes: list[dict[str, float | str]] = []  # live sensitivity changes this attempt
-        self.recording = False  # a recorder listens: warn that live changes do not replay
+        self.recording = False  # a recorder listens (live changes are recorded with the inputs)
 
     # ------------------------------------------------------------------ state
     @property
@@ -258,8 +257,7 @@ class PracticeSession:
         value = min(1.0, max(0.0, round(value, 6)))
         self.sim.loop.set_sensitivities(**{name: value})
         self.changes.append({"t": self.sim.t, "name": name, "value": value})
-        note = "  (this attempt's recording will not replay it)" if self.recording else ""
-        self.say(f"{name} = {value:.2f}{note}")
+        self.say(f"{name} = {value:.2f}")
         return value
 
     # ------------------------------------------------------------------ the loop
