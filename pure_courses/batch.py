@@ -316,9 +316,9 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
         setup = None
         if rerun_dir:
             from pure_courses.telemetry import attach_rerun
+            from pure_courses.telemetry.cli import batch_rerun_path
 
-            safe = "".join(c if c.isalnum() or c in "-_.=" else "_" for c in run.key)
-            path = str(Path(rerun_dir) / f"{safe}.rrd")
+            path = str(batch_rerun_path(rerun_dir, run.key))
 
             def setup(sim, path=path):
                 return attach_rerun(sim, path, name=run.key)

@@ -134,3 +134,16 @@ def test_ray_executor_gives_the_same_rows_as_local(batch_dir):
 
     if _private_netns_prefix() is not None:  # root with unshare: nothing listens beyond loopback
         assert "private network namespace" in proc.stderr
+
+
+def test_rerun_dir_saves_one_recording_per_run(batch_dir, rerun_cli_env):
+    cli("batch", "spec.yaml", "--jobs", "2", "--out", "rec", "--rerun-dir", "rrd", "--no-progress",
+        cwd=batch_dir)  # fmt: skip
+    files = sorted((batch_dir / "rrd").glob("*.rrd"))
+    keys = [r["key"] for r in rows(batch_dir / "rec")]
+    assert len(files) == len(keys) == 12
+    assert all(f.stat().st_size > 10_000 for f in files)
+    rerun_bin = os.path.join(os.path.dirname(sys.executable), "rerun")
+    check = subprocess.run([rerun_bin, "rrd", "verify", str(files[0])], capture_output=True,
+                           text=True, timeout=120, env=rerun_cli_env)  # fmt: skip
+    assert check.returncode == 0, check.stderr
