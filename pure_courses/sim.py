@@ -264,8 +264,8 @@ class Simulation:
             w.update_indicators(speed)
         self.step_index += 1
         self.t = w.t
-        if self.step_index % self._clearance_every == 0:
-            self.clearance = w.clearance()
+        if self._frame_obs and self.step_index % self._clearance_every == 0:
+            self.clearance = w.clearance()  # only frames carry it: no observer, no query
         end = self._end_reason()
         if end is not None:
             events = [*events, Event(self.t, end, lp.pos_x, lp.pos_y)]
