@@ -315,14 +315,9 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
     try:
         setup = None
         if rerun_dir:
-            from pure_courses.telemetry import attach_rerun
-            from pure_courses.telemetry.cli import batch_rerun_path
+            from pure_courses.telemetry.cli import batch_rerun_path, rerun_setup
 
-            path = str(batch_rerun_path(rerun_dir, run.key))
-
-            def setup(sim, path=path):
-                return attach_rerun(sim, path, name=run.key)
-
+            setup = rerun_setup(str(batch_rerun_path(rerun_dir, run.key)), name=run.key)
         card = run_once(run, setup=setup)
     except Exception as exc:  # a failing run is a row, the batch goes on
         msg = " ".join(str(exc).split()) or type(exc).__name__

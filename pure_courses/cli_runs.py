@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 from pure_courses.errors import PureCoursesError
+from pure_courses.telemetry.cli import add_rerun_argument  # declares options; no rerun import
 
 __all__ = ["add_parser"]
 
@@ -90,6 +91,22 @@ def sensitivities_from(args: argparse.Namespace) -> dict[str, float]:
     return {k: v for k, v in given.items() if k in (*cls.uses, "nu_z")}
 
 
+def add_output_options(p: argparse.ArgumentParser) -> None:
+    """Options shared by ``run`` and ``practice``: --json, --record, --rerun, --snapshot."""
+    p.add_argument("--json", metavar="OUT", help="write the score card as JSON at the end")
+    p.add_argument(
+        "--record", metavar="OUT", help="record the rider's inputs and the run setup for `replay`"
+    )
+    add_rerun_argument(p)
+    p.add_argument(
+        "--snapshot",
+        action="append",
+        default=[],
+        metavar="t=SECONDS:PATH",
+        help="save a PNG of the view at a simulated time, or t=end (repeatable)",
+    )
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "run",
@@ -106,20 +123,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="rider policy: scripted (default), keyboard (needs --key-script), replay",
     )
     p.add_argument("--key-script", metavar="FILE", help="key script for --policy keyboard")
-    p.add_argument("--json", metavar="OUT", help="write the score card as JSON")
-    p.add_argument(
-        "--record", metavar="OUT", help="record the rider's inputs and the run setup for `replay`"
-    )
-    p.add_argument(
-        "--rerun", metavar="TARGET", help="PATH.rrd, spawn, or connect[=ADDR]: Rerun telemetry"
-    )
-    p.add_argument(
-        "--snapshot",
-        action="append",
-        default=[],
-        metavar="t=SECONDS:PATH",
-        help="save a PNG of the view at a time (repeatable)",
-    )
+    add_output_options(p)
     p.add_argument("--quiet", action="store_true", help="no score card on the terminal")
     p.set_defaults(func=_run)
 
@@ -168,9 +172,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument(
         "--address", help="Ray cluster address to join (default: start a local one on 127.0.0.1)"
     )
-    b.add_argument(
-        "--rerun-dir", metavar="DIR", help="also save one .rrd per run in DIR (off by default)"
-    )
+    add_rerun_argument(b, directory=True)
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
     b.set_defaults(func=_batch)
 
@@ -331,7 +333,7 @@ def _batch(args: argparse.Namespace) -> int:
             resume=args.resume,
             executor=args.executor,
             address=args.address,
-            rerun_dir=args.rerun_dir,
+            rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
             on_row=on_row,
         )
     stdout = Console(file=sys.stdout, width=120)

@@ -54,7 +54,7 @@ def _positive_seconds(text: str) -> float:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``practice COURSE ...`` to the ``pure-courses`` subcommands."""
-    from pure_courses.cli_runs import add_rider_options
+    from pure_courses.cli_runs import add_output_options, add_rider_options
 
     p = sub.add_parser(
         "practice",
@@ -78,24 +78,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         metavar="S",
         help="end the run after S simulated seconds (default: the course's time limit)",
     )
-    p.add_argument("--json", metavar="OUT", help="write the score card as JSON at the end")
-    p.add_argument(
-        "--snapshot",
-        action="append",
-        default=[],
-        metavar="t=SECONDS:PATH",
-        help="save a PNG of the window at a simulated time, or t=end (repeatable)",
-    )
     p.add_argument(
         "--size", type=parse_size, default=(1280, 720), metavar="WxH", help="window size"
     )
     p.add_argument("--fps", type=float, default=60.0, help="window frames per second (default 60)")
-    p.add_argument(
-        "--record", metavar="OUT", help="record the rider's inputs and the setup for `replay`"
-    )
-    p.add_argument(
-        "--rerun", metavar="TARGET", help="PATH.rrd, spawn, or connect[=ADDR]: Rerun telemetry"
-    )
+    add_output_options(p)
     p.set_defaults(func=run_practice)
 
 
