@@ -40,7 +40,7 @@ from typing import Any
 
 import yaml
 
-from pure_courses.control.schemes import SCHEMES
+from pure_courses.control.schemes import SchemeError, run_sensitivities
 from pure_courses.errors import ConfigError, PureCoursesError, read_text
 from pure_courses.paths import courses_dir
 from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, run_once
@@ -148,13 +148,14 @@ def _expand_courses(patterns: Iterable[str], source: str) -> tuple[str, ...]:
 
 
 def _check_grid(scheme: str, grid: dict, source: str, key: str) -> dict[str, tuple[float, ...]]:
-    if scheme not in SCHEMES:
-        raise ConfigError(source, key, f"unknown scheme {scheme!r}; valid: {', '.join(SCHEMES)}")
-    uses = SCHEMES[scheme].uses
+    try:
+        takes = run_sensitivities(scheme)
+    except SchemeError as err:
+        raise ConfigError(source, key, str(err)) from None
     out = {}
     for name, values in (grid or {}).items():
-        if name not in (*uses, "nu_z"):
-            valid = ", ".join((*uses, "nu_z"))
+        if name not in takes:
+            valid = ", ".join(takes)
             raise ConfigError(
                 source, f"{key}.{name}", f"{scheme} has no sensitivity {name!r} (it uses: {valid})"
             )
@@ -259,14 +260,14 @@ def spec_from_options(
     grids = dict(parse_sweep(s) for s in (sweeps or []))
     names = schemes or ["hacs3"]
     out = {}
+    takes = {}
     for name in names:
-        if name not in SCHEMES:
-            raise PureCoursesError(
-                f"--schemes: unknown scheme {name!r}; valid: {', '.join(SCHEMES)}"
-            )
-        uses = (*SCHEMES[name].uses, "nu_z")
-        out[name] = {k: v for k, v in grids.items() if k in uses}
-    unused = [k for k in grids if not any(k in (*SCHEMES[n].uses, "nu_z") for n in names)]
+        try:
+            takes[name] = run_sensitivities(name)
+        except SchemeError as err:
+            raise PureCoursesError(f"--schemes: {err}") from None
+        out[name] = {k: v for k, v in grids.items() if k in takes[name]}
+    unused = [k for k in grids if not any(k in t for t in takes.values())]
     if unused:
         raise PureCoursesError(f"--sweep: no listed scheme uses {unused[0]!r}")
     if seeds < 1:

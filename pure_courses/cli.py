@@ -16,17 +16,16 @@ import json
 import sys
 from collections.abc import Callable, Sequence
 
+from pure_courses.control.schemes import scheme_names
 from pure_courses.course import course_json_schema, list_courses, load_course, validate_paths
 from pure_courses.errors import PureCoursesError
 from pure_courses.paths import courses_dir, rider_models_dir
 
-__all__ = ["FALLBACK_SCHEMES", "build_parser", "main"]
+__all__ = ["build_parser", "main"]
 
 EXIT_OK = 0
 EXIT_USER_ERROR = 2
 
-FALLBACK_SCHEMES = ("baseline", "hics1", "hics2", "hacs1", "hacs2", "hacs3")
-"""Control scheme names shown when :mod:`pure_courses.control.schemes` is not available."""
 
 _EPILOG = """\
 examples:
@@ -82,21 +81,6 @@ def _add_list(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=_run_list)
 
 
-def _scheme_names() -> list[str]:
-    """Scheme names from ``pure_courses.control.schemes`` if it exists, else the fixed list."""
-    try:
-        schemes = importlib.import_module("pure_courses.control.schemes")
-    except ModuleNotFoundError as err:
-        if err.name not in ("pure_courses.control", "pure_courses.control.schemes"):
-            raise
-        return list(FALLBACK_SCHEMES)
-    if callable(getattr(schemes, "scheme_names", None)):
-        return [str(name) for name in schemes.scheme_names()]
-    if hasattr(schemes, "SCHEMES"):
-        return [str(name) for name in schemes.SCHEMES]
-    return list(FALLBACK_SCHEMES)
-
-
 def _run_list(args: argparse.Namespace) -> int:
     status = EXIT_OK
     directory = courses_dir()
@@ -116,7 +100,7 @@ def _run_list(args: argparse.Namespace) -> int:
     if not riders:
         print("  (none)")
     print("Control schemes:")
-    for name in _scheme_names():
+    for name in scheme_names():
         print(f"  {name}")
     return status
 

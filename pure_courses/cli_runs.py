@@ -78,17 +78,13 @@ def add_rider_options(p: argparse.ArgumentParser) -> None:
 
 def sensitivities_from(args: argparse.Namespace) -> dict[str, float]:
     """The sensitivities given on the command line (the rest come from the profile)."""
-    from pure_courses.control.schemes import SCHEMES
+    from pure_courses.control.schemes import SchemeError, run_sensitivities
 
-    cls = SCHEMES.get(args.scheme)
-    if cls is None:
-        raise PureCoursesError(
-            f"--scheme: unknown scheme {args.scheme!r}; valid: {', '.join(SCHEMES)}"
-        )
-    given = {
-        k: getattr(args, k) for k in ("nu", "nu_p", "nu_i", "nu_z") if getattr(args, k) is not None
-    }
-    return {k: v for k, v in given.items() if k in (*cls.uses, "nu_z")}
+    try:
+        takes = run_sensitivities(args.scheme)
+    except SchemeError as err:
+        raise PureCoursesError(f"--scheme: {err}") from None
+    return {k: getattr(args, k) for k in takes if getattr(args, k) is not None}
 
 
 def add_output_options(p: argparse.ArgumentParser) -> None:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-import types
 from pathlib import Path
 
 import jsonschema
 import pytest
 
 from pure_courses import cli
+from pure_courses.control.schemes import scheme_names
 from pure_courses.course import course_json_schema, list_courses, load_course
 from pure_courses.errors import ConfigError
 from pure_courses.paths import courses_dir, repo_root, rider_models_dir
@@ -60,21 +60,8 @@ def test_list_shows_courses_riders_and_schemes(capsys: pytest.CaptureFixture[str
     for rider in rider_models_dir().glob("*.yaml"):
         assert f"  {rider.stem}\n" in out
     schemes = out.split("Control schemes:\n", 1)[1].split()
-    assert schemes[:6] == list(cli._scheme_names())[:6]
+    assert schemes == scheme_names()
     assert {"baseline", "hics1", "hics2", "hacs1", "hacs2", "hacs3"} <= set(schemes)
-
-
-def test_scheme_names_come_from_the_registry_when_present(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    fake = types.ModuleType("pure_courses.control.schemes")
-    fake.SCHEMES = {"baseline": object(), "custom": object()}  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "pure_courses.control.schemes", fake)
-    assert cli._scheme_names() == ["baseline", "custom"]
-    fake.scheme_names = lambda: ["a", "b"]  # type: ignore[attr-defined]
-    assert cli._scheme_names() == ["a", "b"]
-    monkeypatch.setitem(sys.modules, "pure_courses.control.schemes", None)  # import fails
-    assert cli._scheme_names() == list(cli.FALLBACK_SCHEMES)
 
 
 def test_schema_prints_the_json_schema(capsys: pytest.CaptureFixture[str]) -> None:

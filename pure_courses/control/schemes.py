@@ -31,6 +31,8 @@ __all__ = [
     "SchemeError",
     "make_scheme",
     "register_scheme",
+    "run_sensitivities",
+    "scheme_class",
     "scheme_from_values",
     "scheme_names",
 ]
@@ -160,6 +162,20 @@ class HACS3(Scheme):
         return k3, self._integrate(tau_tilde, dt, self.nu_p * tau_tilde)
 
 
+def scheme_class(name: str) -> type[Scheme]:
+    """The registered scheme ``name`` (case-insensitive), or a :class:`SchemeError` naming the
+    valid ones."""
+    cls = SCHEMES.get(name.lower())
+    if cls is None:
+        raise SchemeError(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}")
+    return cls
+
+
+def run_sensitivities(name: str) -> tuple[str, ...]:
+    """The sensitivities a run with scheme ``name`` takes: the scheme's own, then ``nu_z``."""
+    return (*scheme_class(name).uses, "nu_z")
+
+
 def make_scheme(name: str, phi_dot_max: float = 17.6, **sensitivities: float) -> Scheme:
     """Build a scheme by name with its sensitivities, validated to [0, 1].
 
@@ -171,9 +187,7 @@ def make_scheme(name: str, phi_dot_max: float = 17.6, **sensitivities: float) ->
     >>> make_scheme("hacs3", nu_p=0.6, nu_i=0.1).sensitivities()
     {'nu_p': 0.6, 'nu_i': 0.1}
     """
-    cls = SCHEMES.get(name.lower())
-    if cls is None:
-        raise SchemeError(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}")
+    cls = scheme_class(name)
     for key, value in sensitivities.items():
         if key not in cls.uses:
             uses = ", ".join(cls.uses) or "none"
@@ -190,9 +204,7 @@ def scheme_from_values(
 ) -> Scheme:
     """Build ``name`` taking the sensitivities it uses from ``values``, then from ``overrides``
     (``None`` overrides are ignored)."""
-    cls = SCHEMES.get(name.lower())
-    if cls is None:
-        raise SchemeError(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}")
+    cls = scheme_class(name)
     chosen = {k: values[k] for k in cls.uses if k in values}
     chosen.update({k: v for k, v in overrides.items() if v is not None and k in cls.uses})
     return make_scheme(name, phi_dot_max=phi_dot_max, **chosen)
