@@ -16,14 +16,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from pure_courses.control.balance import BalancePlane, PIConfig
 from pure_courses.control.lqr import CONTROL_DT_S, BalanceDesign, YawDesign, nominal_designs
 from pure_courses.control.schemes import Scheme, scheme_from_values
 from pure_courses.control.sensors import SensorConfig, Sensors
 from pure_courses.control.spin import SpinControl
-from pure_courses.model import OmniwheelMap, PlanarModel, YawModel, params_for_rider
+from pure_courses.model import OmniwheelMap, PlanarModel, YawModel, body_to_world, params_for_rider
 from pure_courses.model.params import BallbotParams
 from pure_courses.rider.profile import RiderProfile
 from pure_courses.rider.torso import TorsoLayer, TorsoParams
@@ -147,9 +145,7 @@ class ClosedLoop:
 
     def velocity_world(self) -> tuple[float, float]:
         """Ball-centre velocity in the world [m/s]: ``R(psi) [r phi_dot_f, r phi_dot_l]``."""
-        c, s = math.cos(self.psi), math.sin(self.psi)
-        v_f, v_l = self.r * self.x_f[3], self.r * self.x_l[3]
-        return c * v_f - s * v_l, s * v_f + c * v_l
+        return body_to_world(self.psi, self.r * self.x_f[3], self.r * self.x_l[3])
 
     @property
     def speed(self) -> float:
@@ -170,21 +166,13 @@ class ClosedLoop:
         v_n = r * (self.x_f[3] * n_f + self.x_l[3] * n_l)
         if v_n <= 0.0:
             return 0.0
-        dirs = []
-        gain = 0.0
-        for x, n in ((self.x_f, n_f), (self.x_l, n_l)):
-            jac = (r, self.params.planar.z_c * math.cos(x[1]), 0.0)
-            d = np.linalg.solve(self.model.mass_matrix(x[:3]), jac)  # q_dot change per N s
-            dirs.append(d)
-            gain += n * n * r * d[0]
-        impulse = v_n / gain
-        for k, (x, n) in enumerate(((self.x_f, n_f), (self.x_l, n_l))):
-            d = dirs[k] * (-impulse * n)
-            new = (x[0], x[1], x[2], x[3] + d[0], x[4] + d[1], x[5] + d[2])
-            if k == 0:
-                self.x_f = new
-            else:
-                self.x_l = new
+        x_f, x_l = self.x_f, self.x_l
+        d_f = self.model.wall_response(x_f[1], x_f[2])  # q_dot change per N s
+        d_l = self.model.wall_response(x_l[1], x_l[2])
+        impulse = v_n / (r * (n_f * n_f * d_f[0] + n_l * n_l * d_l[0]))
+        p_f, p_l = -impulse * n_f, -impulse * n_l
+        self.x_f = (*x_f[:3], x_f[3] + p_f * d_f[0], x_f[4] + p_f * d_f[1], x_f[5] + p_f * d_f[2])
+        self.x_l = (*x_l[:3], x_l[3] + p_l * d_l[0], x_l[4] + p_l * d_l[1], x_l[5] + p_l * d_l[2])
         # Report it with the period's wall force.
         self.f_ext_f -= impulse * n_f / self.config.dt
         self.f_ext_l -= impulse * n_l / self.config.dt
@@ -197,6 +185,7 @@ class ClosedLoop:
         ``-normal`` (body frame) chosen at each evaluation so the ball does not accelerate into
         the wall. The mean wall force (given plus constraint) is kept in ``f_ext_f/l``."""
         acc = self.model._acc
+        response = self.model.wall_response
         n_f, n_l = normal
         f_f, f_l = self.f_ext_f, self.f_ext_l
 
@@ -206,10 +195,8 @@ class ClosedLoop:
             push = n_f * af[0] + n_l * al[0]
             if push <= 0.0:
                 return af, al, 0.0
-            gf = acc(xf[1], xf[2], xf[3], xf[4], xf[5], tau_f, tau_R_f, f_f + 1.0)
-            gl = acc(xl[1], xl[2], xl[3], xl[4], xl[5], tau_l, tau_R_l, f_l + 1.0)
-            gf = (gf[0] - af[0], gf[1] - af[1], gf[2] - af[2])  # response to 1 N
-            gl = (gl[0] - al[0], gl[1] - al[1], gl[2] - al[2])
+            gf = response(xf[1], xf[2])  # accelerations per newton of wall force
+            gl = response(xl[1], xl[2])
             lam = push / (n_f * n_f * gf[0] + n_l * n_l * gl[0])
             af = tuple(a - lam * n_f * g for a, g in zip(af, gf, strict=True))
             al = tuple(a - lam * n_l * g for a, g in zip(al, gl, strict=True))

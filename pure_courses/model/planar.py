@@ -344,6 +344,16 @@ class PlanarModel:
         b[3:, :] = m_inv @ b_in
         return a, b
 
+    def wall_response(self, theta: float, zeta: float) -> tuple[float, float, float]:
+        """``M(q)^-1 [r, z_c cos(theta), 0]``: the accelerations per newton of a horizontal force on
+        the chassis at ``z_c`` (equally, the velocity change per newton-second of impulse).
+
+        The equations are linear in the force, so it is the difference of two evaluations.
+        """
+        a = self._acc(theta, zeta, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        b = self._acc(theta, zeta, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return a[0] - b[0], a[1] - b[1], a[2] - b[2]
+
     def wall_effective_mass(self) -> float:
         """Effective mass [kg] of the ball centre for a horizontal force at ``z_c``, at upright.
 
@@ -351,9 +361,7 @@ class PlanarModel:
         ``P r (M^-1 [r, z_c, 0])_phi``; its inverse is the mass the world's contact solver must
         use so that the impulse it computes to stop the device stops the ball in these dynamics.
         """
-        p = self.params
-        jac = np.array([p.r, p.z_c, 0.0])
-        return float(1.0 / (p.r * np.linalg.solve(self.mass_matrix([0.0, 0.0, 0.0]), jac)[0]))
+        return 1.0 / (self.params.r * self.wall_response(0.0, 0.0)[0])
 
     def linearize_rigid(self) -> tuple[np.ndarray, np.ndarray]:
         """Frictionless linearisation with the torso held rigid (``zeta = 0``), about upright.
