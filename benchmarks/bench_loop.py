@@ -42,7 +42,8 @@ def bench(course, kind: str, max_seconds: float | None):
     vx, vy = 0.8 * (x1 - x0) / d, 0.8 * (y1 - y0) / d
     t1 = time.perf_counter()
     for _ in range(result.steps):
-        world.step(vx, vy, 0.8)
+        world.step(vx, vy)
+        world.update_indicators(0.8)
     floor = time.perf_counter() - t1
     return result, result.t / wall, result.t / floor
 

@@ -240,7 +240,7 @@ class ClosedLoop:
         dt = cfg.dt
         torso = self.torso
         x_f, x_l = self.x_f, self.x_l
-        torso.desired = (lean_f, lean_l, twist)
+        torso.set_targets(lean_f, lean_l, twist)
         tau_R_f, tau_R_l = torso.update(x_f, x_l)
         sens = self.sensors
         sens.read(self.t, x_f, x_l, self.psi, self.psi_dot, torso.delta, -tau_R_f, -tau_R_l)

@@ -194,7 +194,9 @@ class Simulation:
         if hasattr(observer, "before_step"):
             self._pre_step.append(observer.before_step)
 
-    def _notify(self, name: str, *args) -> None:
+    def notify(self, name: str, *args) -> None:
+        """Call ``name(*args)`` on every observer that has it (``on_start``, ``on_end``...);
+        front ends that step the simulation themselves use it to open and close attempts."""
         for ob in self.observers:
             fn = getattr(ob, name, None)
             if fn is not None:
@@ -329,11 +331,11 @@ class Simulation:
 
     def run(self, max_time: float | None = None) -> RunResult:
         """Run to the end (or for ``max_time`` [s] of simulated time, then reason ``request``)."""
-        self._notify("on_start", self)
+        self.notify("on_start", self)
         limit = None if max_time is None else round(max_time * self.config.control_hz)
         while self.result is None:
             if limit is not None and self.step_index >= limit - 1:
                 self.request_stop()
             self.step()
-        self._notify("on_end", self, self.result)
+        self.notify("on_end", self, self.result)
         return self.result

@@ -30,7 +30,6 @@ from pure_courses.course import Course
 __all__ = ["Event", "World"]
 
 DEVICE, WALL, TAPE, PROJECTED, CHECKPOINT, GOAL, INDICATOR = range(1, 8)
-_KINDS = {TAPE: "tape", PROJECTED: "projected", CHECKPOINT: "checkpoint", GOAL: "goal"}
 COLLISION_SLOP_M = 0.001
 _EDGE_CATEGORY = 0b10  # walls and tape, for clearance queries
 _EDGE_FILTER = pymunk.ShapeFilter(mask=_EDGE_CATEGORY)
@@ -262,20 +261,11 @@ class World:
         p = self.body.position
         self.pos = (p.x, p.y)
 
-    @property
-    def in_wall_contact(self) -> bool:
-        return self._touching.get((WALL, 0), 0) > 0
-
-    def touching(self, kind: str) -> list[int]:
-        """Indices of the sensors of ``kind`` (tape, projected, checkpoint, goal) touched now."""
-        want = {v: k for k, v in _KINDS.items()}[kind]
-        return [i for (c, i), n in self._touching.items() if c == want and n > 0]
-
-    def step(self, vx: float, vy: float, speed: float | None = None) -> list[Event]:
+    def step(self, vx: float, vy: float) -> list[Event]:
         """Advance the world one ``dt`` with the device driven at ``(vx, vy)`` [m/s] (world frame).
 
-        ``speed`` [m/s], when given, updates the indicators at the end of the step (the loop gives
-        it separately, once the dynamics have advanced). Returns the events of this step.
+        The indicators are updated by :meth:`update_indicators`, once the dynamics have
+        advanced over the step. Returns the events of this step.
         Afterwards ``pos`` is where pymunk put the device, ``in_contact_now`` whether it touches a
         wall, ``force`` the mean wall force on it over the step [N, world frame] and
         ``wall_normal`` the unit normal from the device into the walls (zero when none).
@@ -312,8 +302,6 @@ class World:
             for i, (body, _) in enumerate(self._projected):
                 body.position = nxt[i]
             self.projected_positions = tuple(nxt)
-        if speed is not None:
-            self.update_indicators(speed)
         return self.events
 
     def update_indicators(self, speed: float) -> list[Event]:

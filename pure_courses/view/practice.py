@@ -48,13 +48,6 @@ _PLUS = {pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS}
 _MINUS = {pygame.K_MINUS, pygame.K_KP_MINUS, pygame.K_UNDERSCORE}
 
 
-def _notify(observers: Iterable[object], name: str, *args: Any) -> None:
-    for ob in observers:
-        fn = getattr(ob, name, None)
-        if fn is not None:
-            fn(*args)
-
-
 class PracticeSession:
     """A practice ride: a simulation with a keyboard rider, a renderer, a score keeper and keys.
 
@@ -182,7 +175,7 @@ class PracticeSession:
             ) from None
         pygame.key.set_repeat(0)
         self.running = True
-        _notify(self.sim.observers, "on_start", self.sim)
+        self.sim.notify("on_start", self.sim)
 
     def close(self) -> None:
         """Close the window (pygame's display is shut down)."""
@@ -198,7 +191,7 @@ class PracticeSession:
         self.changes = []
         self.paused = False
         self._acc_s = 0.0
-        _notify(self.sim.observers, "on_start", self.sim)
+        self.sim.notify("on_start", self.sim)
         self.say("restart")
 
     def quit(self) -> None:
@@ -297,7 +290,7 @@ class PracticeSession:
         sim = self.sim
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
         self.keeper.run_info["sensitivity_changes"] = list(self.changes)
-        _notify(sim.observers, "on_end", sim, sim.result)
+        sim.notify("on_end", sim, sim.result)
         self.card = self.keeper.card
         self.cards.append(self.card)
         self._print_card()
