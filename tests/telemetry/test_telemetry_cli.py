@@ -7,7 +7,6 @@ the reason, until those exist; nothing here opens a viewer (the launcher is repl
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import re
 import subprocess
@@ -33,20 +32,10 @@ def _replay_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _main_has(command: str) -> bool:
-    from pure_courses.cli import build_parser
-
-    actions = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
-    return any(command in a.choices for a in actions)
-
-
 def _main(argv: list[str]) -> int:
-    """The project's command line, with ``replay`` from here when the lead has not wired it."""
+    """The project's command line."""
     from pure_courses.cli import main
 
-    if argv[0] == "replay" and not _main_has("replay"):
-        args = _replay_parser().parse_args(argv)
-        return args.func(args)
     return main(argv)
 
 
@@ -142,19 +131,9 @@ def test_is_rrd_reads_the_magic(recorded_run, tmp_path):
     assert tcli.is_rrd(recorded_run.path) and tcli.is_rrd(renamed) and not tcli.is_rrd(other)
 
 
-# --- with the lead's `run` command and the recorder --------------------------------------------
-
-needs_run = pytest.mark.skipif(
-    not _main_has("run"),
-    reason="the `run` command (pure_courses/cli.py, the scoring issue) is not wired yet",
-)
-needs_recorder = pytest.mark.skipif(
-    importlib.util.find_spec("pure_courses.rider.record") is None,
-    reason="the recorder (pure_courses/rider/record.py, the riders issue) does not exist yet",
-)
+# --- through the `run` command and the recorder --------------------------------------------
 
 
-@needs_run
 def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_cli_env):
     out, card_path = tmp_path / "out.rrd", tmp_path / "card.json"
     assert _main(["run", "braking", "--rerun", str(out), "--json", str(card_path)]) == 0
@@ -189,8 +168,6 @@ def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_c
     assert {k: recorded[k] for k in SCORE_KEYS} == {k: card[k] for k in SCORE_KEYS}
 
 
-@needs_run
-@needs_recorder
 def test_replay_of_a_recorded_run_reproduces_its_score_card(tmp_path, capsys, rerun_cli_env):
     card_path, rec_path, again = (
         tmp_path / "card.json",
