@@ -43,7 +43,7 @@ import yaml
 from pure_courses.control.schemes import SchemeError, run_sensitivities
 from pure_courses.errors import ConfigError, PureCoursesError, read_text
 from pure_courses.paths import courses_dir
-from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, run_once
+from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, course_path, run_once
 from pure_courses.scoring import METRIC_UNITS, PENALISED
 
 __all__ = [
@@ -129,21 +129,20 @@ def parse_sweep(text: str, source: str = "--sweep") -> tuple[str, tuple[float, .
 
 
 def _expand_courses(patterns: Iterable[str], source: str) -> tuple[str, ...]:
+    """Paths of the courses; ``source`` is the spec file or the option (``--courses``)."""
+    where = source if source.startswith("--") else f"{source}: courses"
     out: list[str] = []
     for pat in patterns:
         if any(ch in pat for ch in "*?["):
             hits = sorted(glob.glob(pat))
             if not hits:
-                raise PureCoursesError(f"{source}: courses: {pat!r} matches no file")
+                raise PureCoursesError(f"{where}: {pat!r} matches no file")
             out.extend(hits)
-        elif Path(pat).exists():
-            out.append(str(pat))
-        elif (courses_dir() / f"{pat}.yaml").exists():
-            out.append(str(courses_dir() / f"{pat}.yaml"))
         else:
-            raise PureCoursesError(
-                f"{source}: courses: {pat!r} is neither a file nor a shipped course"
-            )
+            try:
+                out.append(str(course_path(pat)))
+            except PureCoursesError as err:
+                raise PureCoursesError(f"{where}: {err}") from None
     return tuple(out)
 
 

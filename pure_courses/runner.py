@@ -19,19 +19,24 @@ __all__ = ["RunSpec", "build_simulation", "resolve_course", "run_once"]
 SENSITIVITY_KEYS = ("nu", "nu_p", "nu_i", "nu_z")
 
 
-def resolve_course(name_or_path: str | Path) -> Course:
-    """A course file path, or the name of a shipped course (``braking``, ``turn-left-0.6``...)."""
+def course_path(name_or_path: str | Path) -> Path:
+    """The file of a course given as a path, or as the name of a shipped course (``braking``,
+    ``turn-left-0.6``...); a :class:`PureCoursesError` listing the shipped ones otherwise."""
     path = Path(name_or_path)
-    if not path.exists() and path.suffix not in (".yaml", ".yml") and "/" not in str(name_or_path):
-        shipped = courses_dir() / f"{name_or_path}.yaml"
-        if shipped.exists():
-            path = shipped
-        else:
-            names = ", ".join(sorted(p.stem for p in courses_dir().glob("*.yaml")))
-            raise PureCoursesError(
-                f"{name_or_path}: no such course file or shipped course; shipped: {names}"
-            )
-    return load_course(path)
+    if path.exists():
+        return path
+    shipped = courses_dir() / f"{name_or_path}.yaml"
+    if path.suffix not in (".yaml", ".yml") and "/" not in str(name_or_path) and shipped.exists():
+        return shipped
+    names = ", ".join(sorted(p.stem for p in courses_dir().glob("*.yaml")))
+    raise PureCoursesError(
+        f"{name_or_path}: no such course file or shipped course; shipped: {names}"
+    )
+
+
+def resolve_course(name_or_path: str | Path) -> Course:
+    """Load a course given as a path or a shipped name (:func:`course_path`)."""
+    return load_course(course_path(name_or_path))
 
 
 @dataclass(frozen=True)
