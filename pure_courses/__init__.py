@@ -2,6 +2,10 @@
 
 from importlib import metadata
 
+from pure_courses._speedups import install_guard
+
+install_guard()  # compiled hot path only while its sources are unchanged
+
 try:
     __version__ = metadata.version("pure-courses")
 except metadata.PackageNotFoundError:  # running from a source tree without an install

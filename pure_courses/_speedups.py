@@ -1,0 +1,108 @@
+"""Which hot-path modules run compiled, and a guard against stale compiled modules.
+
+The install compiles the modules run at 200 Hz (setup.py's ``COMPILED``) with Cython from the same
+``.py`` sources and records, in ``_compiled.json``, the SHA-256 of each source it compiled. A
+compiled module is used only while its source is unchanged: after an edit (or a checkout) the
+Python source is imported instead, with one warning naming the modules and how to rebuild
+(``pip install -e .``). ``PURE_COURSES_PURE_PYTHON=1`` runs everything from the sources (for
+comparisons and debugging). The package behaves the same either way; only the speed differs.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.abc
+import importlib.machinery
+import importlib.util
+import json
+import os
+import sys
+import warnings
+from pathlib import Path
+
+__all__ = ["ENV_PURE_PYTHON", "compiled_modules", "install_guard", "status"]
+
+ENV_PURE_PYTHON = "PURE_COURSES_PURE_PYTHON"
+PACKAGE_DIR = Path(__file__).resolve().parent
+MANIFEST = "_compiled.json"
+
+
+def _module_name(package_dir: Path, so: Path) -> str:
+    rel = so.relative_to(package_dir.parent)
+    stem = rel.name.split(".", 1)[0]
+    return ".".join((*rel.parent.parts, stem))
+
+
+def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) -> dict[str, str]:
+    """For every compiled module found under ``package_dir``: ``"compiled"`` when it will be
+    used, else why its source is used instead (``"source: stale"``, ``"source: not in
+    manifest"``, ``"source: PURE_COURSES_PURE_PYTHON=1"``)."""
+    if force_source is None:
+        force_source = os.environ.get(ENV_PURE_PYTHON, "") not in ("", "0")
+    suffixes = tuple(importlib.machinery.EXTENSION_SUFFIXES)
+    found = sorted(p for p in package_dir.rglob("*.so") if p.name.endswith(suffixes))
+    if not found:
+        return {}
+    try:
+        manifest = json.loads((package_dir / MANIFEST).read_text())
+    except (OSError, ValueError):
+        manifest = {}
+    out = {}
+    for so in found:
+        name = _module_name(package_dir, so)
+        source = so.parent / (so.name.split(".", 1)[0] + ".py")
+        if force_source:
+            out[name] = f"source: {ENV_PURE_PYTHON}=1"
+        elif name not in manifest:
+            out[name] = "source: not in manifest"
+        elif not source.exists():
+            out[name] = "compiled"
+        elif hashlib.sha256(source.read_bytes()).hexdigest() != manifest[name]:
+            out[name] = "source: stale"
+        else:
+            out[name] = "compiled"
+    return out
+
+
+def compiled_modules() -> list[str]:
+    """The modules that run compiled in this process."""
+    return [name for name, how in _STATUS.items() if how == "compiled"]
+
+
+class _SourceFirst(importlib.abc.MetaPathFinder):
+    """Import the ``.py`` source of the listed modules instead of their compiled module."""
+
+    def __init__(self, names: set[str]):
+        self.names = names
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname not in self.names:
+            return None
+        tail = fullname.rsplit(".", 1)[-1]
+        for entry in path or ():
+            source = Path(entry) / f"{tail}.py"
+            if source.exists():
+                return importlib.util.spec_from_file_location(fullname, source)
+        return None
+
+
+_STATUS: dict[str, str] = {}
+
+
+def install_guard() -> None:
+    """Decide once per process which compiled modules are used (see the module docstring)."""
+    global _STATUS
+    if _STATUS or any(isinstance(f, _SourceFirst) for f in sys.meta_path):
+        return
+    _STATUS = status()
+    use_source = {name for name, how in _STATUS.items() if how != "compiled"}
+    if use_source:
+        sys.meta_path.insert(0, _SourceFirst(use_source))
+    stale = sorted(name for name, how in _STATUS.items() if how.startswith("source: stale"))
+    if stale:
+        warnings.warn(
+            f"pure-courses: compiled {', '.join(stale)} built from older sources; running the "
+            "Python sources instead (slower). Rebuild: pip install -e .",
+            RuntimeWarning,
+            stacklevel=2,
+        )

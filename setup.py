@@ -1,0 +1,101 @@
+"""Build script: the package is pure Python; its hot path is also compiled with Cython.
+
+The modules in :data:`COMPILED` (the physics, controller, rider, world and loop code run at
+200 Hz) are compiled from the very same ``.py`` sources into extension modules, which Python
+imports in place of the sources. Nothing else changes: the sources stay the reference, and
+``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
+or was built from another version of its source. Set ``PURE_COURSES_NO_COMPILE=1`` to install
+without compiling; if compiling fails (no C compiler), the install goes on in pure Python.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import sys
+from pathlib import Path
+
+from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
+
+HERE = Path(__file__).parent
+MANIFEST = "_compiled.json"  # {module: sha256 of the source it was compiled from}
+
+COMPILED = [
+    "pure_courses.model.planar",
+    "pure_courses.model.yaw",
+    "pure_courses.model.motors",
+    "pure_courses.control.balance",
+    "pure_courses.control.schemes",
+    "pure_courses.control.sensors",
+    "pure_courses.control.spin",
+    "pure_courses.rider.torso",
+    "pure_courses.rider.perception",
+    "pure_courses.rider.route",
+    "pure_courses.rider.scripted",
+    "pure_courses.closed_loop",
+    "pure_courses.world",
+    "pure_courses.sim",
+]
+
+
+def _source(module: str) -> Path:
+    return HERE.joinpath(*module.split(".")).with_suffix(".py")
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+class OptionalBuildExt(build_ext):
+    """Compile in parallel; on failure warn and leave the package in pure Python."""
+
+    def finalize_options(self) -> None:
+        super().finalize_options()
+        if self.parallel is None:
+            self.parallel = os.cpu_count() or 1
+
+    def run(self) -> None:
+        try:
+            super().run()
+        except Exception as exc:  # no compiler, no headers...
+            self._skip(exc)
+            return
+        built = {}
+        for ext in self.extensions:
+            if Path(self.get_ext_fullpath(ext.name)).exists():
+                built[ext.name] = _digest(_source(ext.name))
+        out = Path(self.get_ext_fullpath(COMPILED[-1])).parent / MANIFEST
+        out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
+
+    def build_extension(self, ext) -> None:
+        try:
+            super().build_extension(ext)
+        except Exception as exc:
+            self._skip(exc, ext.name)
+
+    @staticmethod
+    def _skip(exc: Exception, name: str = "the hot path") -> None:
+        print(
+            f"pure-courses: not compiling {name} ({exc}); it runs as pure Python", file=sys.stderr
+        )
+
+
+def _extensions() -> list[Extension]:
+    if os.environ.get("PURE_COURSES_NO_COMPILE") == "1":
+        return []
+    try:
+        from Cython.Build import cythonize
+    except ImportError:
+        return []
+    exts = [Extension(m, [str(_source(m).relative_to(HERE))]) for m in COMPILED]
+    return cythonize(
+        exts,
+        language_level=3,
+        quiet=True,
+        compiler_directives={"binding": True, "embedsignature": True},
+    )
+
+
+setup(ext_modules=_extensions(), cmdclass={"build_ext": OptionalBuildExt})

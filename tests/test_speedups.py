@@ -1,0 +1,107 @@
+"""The compiled hot path: used only while fresh, and it simulates exactly what the sources do."""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.machinery
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from pure_courses import _speedups
+
+SUFFIX = importlib.machinery.EXTENSION_SUFFIXES[0]
+
+
+def _package(tmp_path, source: str = "x = 1\n"):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "sub" / "mod.py").write_text(source)
+    (pkg / "sub" / f"mod{SUFFIX}").write_bytes(b"")  # only its name matters to status()
+    digest = hashlib.sha256(source.encode()).hexdigest()
+    (pkg / "_compiled.json").write_text(json.dumps({"pkg.sub.mod": digest}))
+    return pkg
+
+
+def test_status_uses_a_compiled_module_only_while_its_source_is_unchanged(tmp_path):
+    pkg = _package(tmp_path)
+    assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "compiled"}
+    (pkg / "sub" / "mod.py").write_text("x = 2\n")
+    assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "source: stale"}
+
+
+def test_status_without_manifest_or_when_forced_uses_the_sources(tmp_path):
+    pkg = _package(tmp_path)
+    assert _speedups.status(pkg, force_source=True) == {
+        "pkg.sub.mod": "source: PURE_COURSES_PURE_PYTHON=1"
+    }
+    (pkg / "_compiled.json").unlink()
+    assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "source: not in manifest"}
+
+
+def test_no_compiled_modules_means_an_empty_status(tmp_path):
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "a.py").write_text("")
+    assert _speedups.status(tmp_path / "pkg", force_source=False) == {}
+
+
+_RUN = r"""
+import hashlib, json, sys
+import pure_courses.sim as sim_module
+from pure_courses import _speedups
+from pure_courses.runner import build_simulation
+from pure_courses.course import load_course
+from pure_courses.paths import courses_dir
+from pure_courses.rider import nominal_profile
+
+class Digest:
+    def __init__(self):
+        self.h = hashlib.sha256()
+    def on_frame(self, f):
+        self.h.update(repr((f.t, f.x, f.y, f.psi, f.plane_f, f.plane_l, f.tau, f.motors,
+                            f.tau_p, f.target, f.f_wall, f.events)).encode())
+
+course = load_course(courses_dir() / (sys.argv[1] + ".yaml"))
+sim = build_simulation(course, nominal_profile(), "hacs3", None, 3, "scripted")
+d = Digest()
+sim.add_observer(d)
+r = sim.run()
+print(json.dumps({"file": sim_module.__file__, "compiled": _speedups.compiled_modules(),
+                  "reason": r.reason, "steps": r.steps, "x": r.x, "y": r.y,
+                  "frames": d.h.hexdigest()}))
+"""
+
+
+def _run(course: str, pure: bool) -> dict:
+    env = dict(os.environ)
+    env.pop(_speedups.ENV_PURE_PYTHON, None)
+    if pure:
+        env[_speedups.ENV_PURE_PYTHON] = "1"
+    out = subprocess.run(
+        [sys.executable, "-c", _RUN, course],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=300,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("course", ["braking", "turn-left-0.6"])
+def test_compiled_and_source_runs_give_identical_frames(course):
+    if not (_speedups.PACKAGE_DIR / _speedups.MANIFEST).exists():
+        pytest.skip("this install compiled nothing (no C compiler, or PURE_COURSES_NO_COMPILE=1)")
+    compiled = _run(course, pure=False)
+    source = _run(course, pure=True)
+    # The install's compiled modules are really the ones running, and forcing the sources works.
+    assert "pure_courses.sim" in compiled["compiled"]
+    assert compiled["file"].endswith(SUFFIX)
+    assert source["compiled"] == [] and source["file"].endswith("sim.py")
+    # Bit for bit the same run: every frame, the end, the place.
+    assert compiled == {**source, "file": compiled["file"], "compiled": compiled["compiled"]}
+    assert compiled["reason"] in ("goal", "stopped")
