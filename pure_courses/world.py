@@ -1,8 +1,11 @@
 """The course as a pymunk world (SPEC.md §8).
 
 Metres in pymunk (``collision_slop`` 1 mm). The device is a dynamic circle of the footprint
-radius; its velocity is set inside its ``velocity_func`` from the ballbot dynamics (setting
-``body.velocity`` before ``step()`` tunnels through walls). Walls are static segments; floor tape,
+radius, driven at the ballbot dynamics' velocity within pymunk's step, after pymunk has moved it
+and before the contact solver acts (setting ``body.velocity`` before ``step()`` tunnels through
+walls): by default with a force ``m (v_cmd - v) / dt`` that Chipmunk's own velocity update turns
+into exactly ``v_cmd`` (no Python callback per step; through pymunk's C API), else, where that API
+is missing, with a Python ``velocity_func``. Walls are static segments; floor tape,
 projected obstacles, checkpoints, the goal and indicators are sensors (they are light and paint
 on the floor: no force); projected obstacles are kinematic bodies moved along their paths.
 
@@ -26,6 +29,16 @@ from dataclasses import dataclass
 import pymunk
 
 from pure_courses.course import Course
+
+try:  # pymunk's C API (Chipmunk through cffi): the per-step drive without a Python callback
+    from pymunk._chipmunk import lib as _cp
+
+    _C_DRIVE = all(
+        hasattr(_cp, f)
+        for f in ("cpBodyGetVelocity", "cpBodySetForce", "cpBodyGetPosition", "cpSpaceStep")
+    )
+except ImportError:  # pragma: no cover - a pymunk without its cffi module
+    _cp, _C_DRIVE = None, False
 
 __all__ = ["Event", "World"]
 
@@ -83,7 +96,12 @@ class World:
         self.space = space
         self._v_cmd = (0.0, 0.0)
         body = pymunk.Body(mass_kg, math.inf)
-        body.velocity_func = self._drive
+        self._mass = float(mass_kg)
+        self._c_drive = _C_DRIVE and hasattr(body, "_body") and hasattr(space, "_space")
+        if self._c_drive:
+            self._cbody, self._cspace = body._body, space._space
+        else:
+            body.velocity_func = self._drive
         shape = pymunk.Circle(body, footprint_radius_m)
         shape.collision_type = DEVICE
         shape.filter = _OTHER_SHAPES
@@ -285,8 +303,19 @@ class World:
         self._v_cmd = (vx, vy)
         self._jx = self._jy = self._nx = self._ny = 0.0
         self._solved = False
-        self.space.step(dt)
-        self._read_position()
+        if self._c_drive:
+            # Chipmunk's step: positions move with the solved velocities of the last step, then
+            # v += f dt / m (forces reset), then contacts are solved. The force makes that v_cmd.
+            cp, cbody = _cp, self._cbody
+            v = cp.cpBodyGetVelocity(cbody)
+            k = self._mass / dt
+            cp.cpBodySetForce(cbody, ((vx - v.x) * k, (vy - v.y) * k))
+            cp.cpSpaceStep(self._cspace, dt)  # pymunk's Space.step adds nothing used here
+            p = cp.cpBodyGetPosition(cbody)
+            self.pos = (p.x, p.y)
+        else:
+            self.space.step(dt)
+            self._read_position()
         if self._solved:  # post_solve ran: the device touches a wall this step
             self.force = (self._jx / dt, self._jy / dt)
             norm = math.hypot(self._nx, self._ny) or 1.0

@@ -71,9 +71,29 @@ def test_every_shipped_course_builds_a_world(path):
     assert len(world.space.shapes) >= n_static + 1
 
 
-def test_wall_stops_the_ball_without_drift_and_the_device_stays_upright():
+def test_the_device_moves_at_the_commanded_velocity_in_the_open():
+    course = box_course(walls=[[[0, 0], [10, 0], [10, 4], [0, 4], [0, 0]]])
+    world = World(course, 0.23, 30.0, 0.005)
+    x0, y0 = world.pos
+    world.step(0.7, -0.3)  # moves with last step's velocity (0), then takes the command
+    assert world.pos == pytest.approx((x0, y0), abs=1e-12)
+    world.step(0.7, -0.3)
+    world.step(0.4, 0.2)
+    vx, vy = world.body.velocity
+    assert (vx, vy) == pytest.approx((0.4, 0.2), abs=1e-12)
+    assert world.pos == pytest.approx((x0 + 2 * 0.7 * 0.005, y0 - 2 * 0.3 * 0.005), abs=1e-12)
+
+
+@pytest.mark.parametrize("c_drive", [True, False], ids=["c-force-drive", "python-velocity-func"])
+def test_wall_stops_the_ball_without_drift_and_the_device_stays_upright(c_drive, monkeypatch):
+    import pure_courses.world as world_module
+
+    if c_drive and not world_module._C_DRIVE:
+        pytest.skip("this pymunk has no C API for the force drive")
+    monkeypatch.setattr(world_module, "_C_DRIVE", c_drive)
     course = box_course(walls=[[[0, 0], [10, 0], [10, 4], [0, 4], [0, 0]], [[5, 0.5], [5, 3.5]]])
     sim, result, frames = ride(course, lean_forward(8.0), max_time=12.0)
+    assert sim.world._c_drive is c_drive
     x = np.array([f.x for f in frames])
     speed_f = np.array([f.plane_f[3] for f in frames]) * sim.loop.r
     contact = np.array([f.in_contact for f in frames])
