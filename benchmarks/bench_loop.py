@@ -5,6 +5,8 @@
 For each shipped course: the full loop (policy, closed loop, world) with observers off, run to its
 end condition (or ``--max-seconds`` of simulated time), and the floor — the same World stepped
 alone for the same number of steps with the device moving along the route. Medians of --repeat.
+Run it with ``PURE_COURSES_PURE_PYTHON=1`` to measure the Python sources instead of the compiled
+hot path (the first line says which ran).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import math
 import statistics
 import time
 
+from pure_courses._speedups import compiled_modules
 from pure_courses.course import list_courses, load_course
 from pure_courses.rider import nominal_profile
 from pure_courses.rider.timeline import TimelinePolicy
@@ -56,6 +59,12 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--max-seconds", type=float, default=None)
     args = ap.parse_args()
+    compiled = compiled_modules()
+    print(
+        f"hot path: {len(compiled)} compiled modules"
+        if compiled
+        else "hot path: pure Python (nothing compiled, or PURE_COURSES_PURE_PYTHON=1)"
+    )
     print(
         f"{'course':18s} {'end':8s} {'sim s':>6s} {'loop RTF':>9s} {'pymunk RTF':>11s} {'ratio':>6s}"
     )

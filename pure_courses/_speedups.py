@@ -100,9 +100,10 @@ def install_guard() -> None:
         sys.meta_path.insert(0, _SourceFirst(use_source))
     stale = sorted(name for name, how in _STATUS.items() if how.startswith("source: stale"))
     if stale:
-        warnings.warn(
-            f"pure-courses: compiled {', '.join(stale)} built from older sources; running the "
-            "Python sources instead (slower). Rebuild: pip install -e .",
+        warnings.warn_explicit(  # one line: no source line is shown for this "file"
+            f"compiled {', '.join(stale)} built from older sources; running the Python sources "
+            "instead (slower). Rebuild: pip install -e .",
             RuntimeWarning,
-            stacklevel=2,
+            filename="pure-courses",
+            lineno=0,
         )

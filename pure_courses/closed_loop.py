@@ -237,17 +237,19 @@ class ClosedLoop:
         into the wall left at its end is removed by an impulse (:meth:`stop_into`).
         """
         cfg = self.config
-        dt = cfg.dt
+        dt: float = cfg.dt
         torso = self.torso
         x_f, x_l = self.x_f, self.x_l
         torso.set_targets(lean_f, lean_l, twist)
+        tau_R_f: float
+        tau_R_l: float
         tau_R_f, tau_R_l = torso.update(x_f, x_l)
         sens = self.sensors
         sens.read(self.t, x_f, x_l, self.psi, self.psi_dot, torso.delta, -tau_R_f, -tau_R_l)
-        ref = self.tau_p_ref
-        tt_f = sens.tau_p_f / ref
+        ref: float = self.tau_p_ref
+        tt_f: float = sens.tau_p_f / ref
         tt_f = 1.0 if tt_f > 1.0 else (-1.0 if tt_f < -1.0 else tt_f)
-        tt_l = sens.tau_p_l / ref
+        tt_l: float = sens.tau_p_l / ref
         tt_l = 1.0 if tt_l > 1.0 else (-1.0 if tt_l < -1.0 else tt_l)
         saturated = self.sat_scale < 1.0
         cmd_f = self.plane_f.update(sens.theta_f, sens.theta_dot_f, sens.phi_dot_f, tt_f, saturated)

@@ -174,6 +174,9 @@ class Simulation:
         m_eff = self.loop.model.wall_effective_mass()
         self.world = World(course, self.loop.params.footprint_radius_m, m_eff, cfg.dt)
         self._fall = math.radians(cfg.fall_tilt_deg)
+        goal = course.goal if course.finish == "goal" else None
+        self._goal = None if goal is None else (*goal.center, goal.radius * goal.radius)
+        self._time_limit = course.time_limit_s - 1e-9
         self._indicators = bool(course.indicators)
         self._clearance_every = cfg.clearance_every
         self._rider_every = cfg.rider_every
@@ -285,15 +288,18 @@ class Simulation:
 
     def _end_reason(self) -> str | None:
         lp, course = self.loop, self.course
-        if abs(lp.x_f[1]) > self._fall or abs(lp.x_l[1]) > self._fall:
+        fall: float = self._fall
+        if abs(lp.x_f[1]) > fall or abs(lp.x_l[1]) > fall:
             return "fall"
-        if course.finish == "goal":
-            gx, gy = course.goal.center
-            if (lp.pos_x - gx) ** 2 + (lp.pos_y - gy) ** 2 <= course.goal.radius**2:
+        if self._goal is not None:
+            gx, gy, r2 = self._goal
+            dx: float = lp.pos_x - gx
+            dy: float = lp.pos_y - gy
+            if dx * dx + dy * dy <= r2:
                 return "goal"
         elif any(self.world.indicator_red) and lp.speed < course.scoring.stop_speed_mps:
             return "stopped"
-        if self.t >= course.time_limit_s - 1e-9:
+        if self.t >= self._time_limit:
             return "timeout"
         if self._stop_requested:
             return "request"

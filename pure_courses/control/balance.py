@@ -107,18 +107,30 @@ class BalancePlane:
         interaction moment ``tau_tilde``. ``saturated`` tells that the motors clipped the
         previous command (anti-windup)."""
         d = self.design
-        k3_hat, phi_dot_c = self.scheme.law(tau_tilde, phi_dot, d.k3, self._dt)
-        tau_r = -d.k1 * theta - d.k2 * theta_dot + k3_hat * (phi_dot_c - phi_dot)
+        dt: float = self._dt
+        k3_hat: float
+        phi_dot_c: float
+        k3_hat, phi_dot_c = self.scheme.law(tau_tilde, phi_dot, d.k3, dt)
+        k1: float = d.k1
+        k2: float = d.k2
+        tau_r: float = -k1 * theta - k2 * theta_dot + k3_hat * (phi_dot_c - phi_dot)
         ref = self.phi_dot_ref
-        e = 0.0 if ref is None else ref - phi_dot
-        tau_e = 0.0
+        e: float = 0.0 if ref is None else ref - phi_dot
+        tau_e: float = 0.0
         if self._pi_on:
-            candidate = self.integral + e * self._dt
-            if not saturated and abs(self._kp * e + self._ki * candidate) <= self._limit:
-                self.integral = candidate  # conditional integration (anti-windup)
-            tau_e = self._kp * e + self._ki * self.integral
-            tau_e = max(-self._limit, min(self._limit, tau_e))
-        self.phi_dot_ref = phi_dot + self._a_th * theta + self._a_thd * theta_dot + self._b * tau_r
+            kp: float = self._kp
+            ki: float = self._ki
+            limit: float = self._limit
+            integral: float = self.integral
+            candidate: float = integral + e * dt
+            if not saturated and abs(kp * e + ki * candidate) <= limit:
+                integral = self.integral = candidate  # conditional integration (anti-windup)
+            tau_e = kp * e + ki * integral
+            tau_e = limit if tau_e > limit else (-limit if tau_e < -limit else tau_e)
+        a_th: float = self._a_th
+        a_thd: float = self._a_thd
+        b: float = self._b
+        self.phi_dot_ref = phi_dot + a_th * theta + a_thd * theta_dot + b * tau_r
         self.e, self.tau_e, self.tau_r = e, tau_e, tau_r
         self.k3_hat, self.phi_dot_c = k3_hat, phi_dot_c
         self.tau = tau_r + tau_e

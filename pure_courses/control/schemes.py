@@ -95,13 +95,15 @@ class Scheme:
 
     def _integrate(self, tau_tilde: float, dt: float, proportional: float) -> float:
         """Integrate tau_tilde with clamp and anti-windup; return phi_dot_c."""
-        cap = self.phi_dot_max
-        new = self.integral + tau_tilde * dt
-        cmd = cap * (proportional + self.nu_i * new)
-        if abs(cmd) <= cap or abs(new) < abs(self.integral):
-            self.integral = new
-        cmd = cap * (proportional + self.nu_i * self.integral)
-        return max(-cap, min(cap, cmd))
+        cap: float = self.phi_dot_max
+        nu_i: float = self.nu_i
+        integral: float = self.integral
+        new: float = integral + tau_tilde * dt
+        cmd: float = cap * (proportional + nu_i * new)
+        if abs(cmd) <= cap or abs(new) < abs(integral):
+            integral = self.integral = new
+        cmd = cap * (proportional + nu_i * integral)
+        return cap if cmd > cap else (-cap if cmd < -cap else cmd)
 
 
 @register_scheme("baseline")

@@ -72,10 +72,14 @@ class OmniwheelMap:
         Returns ``(applied_planar, motor_torques, scale)``; ``scale`` is 1 below the limit and
         the factor the whole vector was scaled by otherwise.
         """
-        m = self.to_motors(tau_f, tau_l, tau_z)
-        peak = max(abs(m[0]), abs(m[1]), abs(m[2]))
-        if peak <= self.limit_nm:
-            return (tau_f, tau_l, tau_z), m, 1.0
-        scale = self.limit_nm / peak
-        motors = (m[0] * scale, m[1] * scale, m[2] * scale)
+        m1: float
+        m2: float
+        m3: float
+        m1, m2, m3 = self.to_motors(tau_f, tau_l, tau_z)
+        peak: float = max(abs(m1), abs(m2), abs(m3))
+        limit: float = self.limit_nm
+        if peak <= limit:
+            return (tau_f, tau_l, tau_z), (m1, m2, m3), 1.0
+        scale: float = limit / peak
+        motors = (m1 * scale, m2 * scale, m3 * scale)
         return (tau_f * scale, tau_l * scale, tau_z * scale), motors, scale

@@ -104,24 +104,40 @@ class PlanarModel:
     def _make_accel(self):
         """Build the acceleration function with every constant bound in its closure (closure
         cells are read faster than attributes: this is the innermost call of every run)."""
-        r, z_c = self.params.r, self.params.z_c
-        m11, rb, rml, m22c, hl, hl2 = (
-            self._m11,
-            self._rb,
-            self._rml,
-            self._m22c,
-            self._hl,
-            self._hl2,
-        )
-        m23c, m33, ggl, gmrl = self._m23c, self._m33, self._ggl, self._gmrl
-        b_v, tau_c, inv_omega_c, b_roll = self._b_v, self._tau_c, 1.0 / self._omega_c, self._b_roll
+        # Typed: compiled, the closure keeps them as C doubles.
+        r: float = self.params.r
+        z_c: float = self.params.z_c
+        m11: float = self._m11
+        rb: float = self._rb
+        rml: float = self._rml
+        m22c: float = self._m22c
+        hl: float = self._hl
+        hl2: float = self._hl2
+        m23c: float = self._m23c
+        m33: float = self._m33
+        ggl: float = self._ggl
+        gmrl: float = self._gmrl
+        b_v: float = self._b_v
+        tau_c: float = self._tau_c
+        inv_omega_c: float = 1.0 / self._omega_c
+        b_roll: float = self._b_roll
         sin, cos, tanh = _sin, _cos, _tanh
 
-        def accel(theta, zeta, dphi, dtheta, dzeta, tau, tau_R, f_ext=0.0):
-            st = sin(theta)
-            ct = cos(theta)
-            sz = sin(zeta)
-            cz = cos(zeta)
+        def accel(
+            theta: float,
+            zeta: float,
+            dphi: float,
+            dtheta: float,
+            dzeta: float,
+            tau: float,
+            tau_R: float,
+            f_ext: float = 0.0,
+        ):
+            # The float annotations make these C doubles where the module is compiled.
+            st: float = sin(theta)
+            ct: float = cos(theta)
+            sz: float = sin(zeta)
+            cz: float = cos(zeta)
             stz = st * cz + ct * sz  # sin(theta + zeta)
             rml_ctz = rml * (ct * cz - st * sz)  # r m_R l_R cos(theta + zeta)
             b = rb * ct + rml_ctz  # M12 (M11 = m11, M13 = rml_ctz, M33 = m33)
@@ -131,7 +147,7 @@ class PlanarModel:
             hls = hl * sz
             # Right-hand sides: B u + Q_ext + Q_fric - c - g.
             omega = dphi - dtheta
-            tf = b_v * omega + tau_c * tanh(omega * inv_omega_c)
+            tf: float = b_v * omega + tau_c * tanh(omega * inv_omega_c)
             gz = gmrl * stz
             r1 = (
                 tau
@@ -193,8 +209,13 @@ class PlanarModel:
         velocities; symplectic, one acceleration evaluation per sub-step), the explicit midpoint
         rule (``"midpoint"``, two evaluations) or classic RK4 (four).
         """
-        phi, th, ze, dphi, dth, dze = x
-        h = dt / substeps
+        phi: float = x[0]
+        th: float = x[1]
+        ze: float = x[2]
+        dphi: float = x[3]
+        dth: float = x[4]
+        dze: float = x[5]
+        h: float = dt / substeps
         acc = self._acc
         if method == "euler":
             for _ in range(substeps):
@@ -207,12 +228,18 @@ class PlanarModel:
                 ze += dze * h
             return (phi, th, ze, dphi, dth, dze)
         if method == "midpoint":
-            h2 = 0.5 * h
+            h2: float = 0.5 * h
+            a1: float
+            a2: float
+            a3: float
+            b1: float
+            b2: float
+            b3: float
             for _ in range(substeps):
                 a1, a2, a3 = acc(th, ze, dphi, dth, dze, tau, tau_R, f_ext)
-                m1 = dphi + h2 * a1
-                m2 = dth + h2 * a2
-                m3 = dze + h2 * a3
+                m1: float = dphi + h2 * a1
+                m2: float = dth + h2 * a2
+                m3: float = dze + h2 * a3
                 b1, b2, b3 = acc(th + h2 * dth, ze + h2 * dze, m1, m2, m3, tau, tau_R, f_ext)
                 phi += h * m1
                 th += h * m2

@@ -256,30 +256,40 @@ class RiderRoute:
         xs, ys = self._xs, self._ys
         n = len(xs)
         best = min(max(hint, 0), n - 1)
-        best_d2 = (xs[best] - x) ** 2 + (ys[best] - y) ** 2
+        # Typed: C doubles where the module is compiled.
+        ax: float = xs[best] - x
+        ay: float = ys[best] - y
+        best_d2: float = ax * ax + ay * ay
+        d2: float
         # Walk downhill along the path from the hint (the device moves < 1 sample per tick).
         for step in (1, -1):
             i = best + step
             while 0 <= i < n and abs(i - hint) <= SEARCH_AHEAD:
-                d2 = (xs[i] - x) ** 2 + (ys[i] - y) ** 2
+                ax = xs[i] - x
+                ay = ys[i] - y
+                d2 = ax * ax + ay * ay
                 if d2 >= best_d2:
                     break
                 best, best_d2 = i, d2
                 i += step
         # Refine on the segment to the next sample (or from the previous one).
         i = min(best, n - 2)
+        bx: float
+        by: float
         if best > 0 and i == best:
             ax, ay = xs[best - 1], ys[best - 1]
             bx, by = xs[best], ys[best]
             if (x - bx) * (bx - ax) + (y - by) * (by - ay) < 0.0:
                 i = best - 1
         ax, ay, bx, by = xs[i], ys[i], xs[i + 1], ys[i + 1]
-        dx, dy = bx - ax, by - ay
-        seg = math.hypot(dx, dy)
-        tx, ty = dx / seg, dy / seg
-        u = (x - ax) * tx + (y - ay) * ty
-        s = float(self.s[i]) + u
-        e = -(x - ax) * ty + (y - ay) * tx
+        dx: float = bx - ax
+        dy: float = by - ay
+        seg: float = math.hypot(dx, dy)
+        tx: float = dx / seg
+        ty: float = dy / seg
+        u: float = (x - ax) * tx + (y - ay) * ty
+        s: float = self._ss[i] + u
+        e: float = -(x - ax) * ty + (y - ay) * tx
         return Projection(best, s, e, tx, ty)
 
     def index_at(self, s: float) -> int:

@@ -305,25 +305,34 @@ class ScriptedPolicy(Policy):
         proj = route.project(p.x, p.y, self.hint)
         self.hint = proj.i
         self.s, self.e = proj.s, proj.e
-        tx, ty = proj.tx, proj.ty
-        nx, ny = -ty, tx
-        v_along = p.vx * tx + p.vy * ty
-        v_cross = p.vx * nx + p.vy * ny
-        speed = max(0.0, v_along)
-        v_ref = min(self._v_ref(p, proj.s, speed), self.v_ref + g.a_start_mps2 * dt)
+        # Typed: C doubles where the module is compiled.
+        tx: float = proj.tx
+        ty: float = proj.ty
+        nx: float = -ty
+        ny: float = tx
+        vx: float = p.vx
+        vy: float = p.vy
+        v_along: float = vx * tx + vy * ty
+        v_cross: float = vx * nx + vy * ny
+        speed: float = max(0.0, v_along)
+        v_ref: float = min(self._v_ref(p, proj.s, speed), self.v_ref + g.a_start_mps2 * dt)
         self.v_ref = v_ref
         # Along the path: proportional on the speed error plus the learnt cruise lean.
         # Across it: PD on the cross-track error.
-        err = v_ref - v_along
-        u_along = self.kp * err + self.cruise_gain * v_ref
-        u_cross = -self.kv_cross * v_cross - self.ke_cross * proj.e
+        err: float = v_ref - v_along
+        u_along: float = self.kp * err + self.cruise_gain * v_ref
+        u_cross: float = -self.kv_cross * v_cross - self.ke_cross * proj.e
         # The device answers a lean the same way in both planes: rotate the lean vector from
         # the path frame into the body frame.
-        ux, uy = u_along * tx + u_cross * nx, u_along * ty + u_cross * ny
-        c, s = math.cos(p.psi), math.sin(p.psi)
-        want_f, want_l = c * ux + s * uy, -s * ux + c * uy
-        lean_f = min(self.sag_hi, max(self.sag_lo, want_f))
-        lean_l = min(self.fro_hi, max(self.fro_lo, want_l))
+        ux: float = u_along * tx + u_cross * nx
+        uy: float = u_along * ty + u_cross * ny
+        psi: float = p.psi
+        c: float = math.cos(psi)
+        s: float = math.sin(psi)
+        want_f: float = c * ux + s * uy
+        want_l: float = -s * ux + c * uy
+        lean_f: float = min(self.sag_hi, max(self.sag_lo, want_f))
+        lean_l: float = min(self.fro_hi, max(self.fro_lo, want_l))
         if lean_f == want_f and lean_l == want_l and v_ref > g.v_min_mps:
             # Learn the lean a speed takes (anti-windup: only inside the range of motion, and
             # from a clipped error, so start-up transients do not wind it up).
