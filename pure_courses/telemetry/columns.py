@@ -1,16 +1,17 @@
-"""Frames to Arrow columns for ``send_columns``: the numbers of a chunk, the plotted series.
+"""Frames to Arrow columns: the numbers of a chunk, the plotted series, the column builders.
 
 Each frame gives a tuple of numbers (:func:`row`: keeping these rather than the frames spares the
 garbage collector); a chunk of them becomes one ``(rows, len(FIELDS))`` float array, and every
-plotted entity of :data:`SERIES` is a slice of it, scaled to display units. The SDK's archetype helpers
-(``rr.Scalars.columns`` ...) convert through Python objects, one row or strip at a time; here the
-Arrow arrays are built from numpy in one go, with the SDK's own component descriptors and types,
-so a chunk costs about one ``send_columns`` call per entity and nothing per row.
+plotted entity of :data:`SERIES` is a slice of it, scaled to display units. The SDK's archetype
+helpers (``rr.Scalars.columns`` ...) convert through Python objects, one row or strip at a time;
+here the Arrow arrays are built from numpy in one go, with the SDK's own component descriptors and
+types, so a chunk costs about one native ``send_arrow_chunk`` call per entity and nothing per row.
 """
 
 from __future__ import annotations
 
 import math
+import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -29,18 +30,34 @@ __all__ = [
     "CLEARANCE",
     "COLUMN",
     "DEG",
+    "DOCUMENT_MEDIA_TYPE",
+    "DOCUMENT_TEXT",
     "ELLIPSOID_CENTERS",
+    "ELLIPSOID_COLORS",
     "FIELDS",
+    "LEVEL",
+    "POINT_COLORS",
+    "POINT_LABELS",
+    "POINT_POSITIONS",
     "SCALARS",
     "SERIES",
     "STRIPS",
+    "STRIP_COLORS",
+    "STRIP_RADII",
+    "TEXT",
     "Series",
+    "colors",
     "ns",
+    "partition",
+    "rgba",
     "row",
-    "scalar_column",
-    "strip_column",
+    "rows_array",
+    "scalars",
+    "strips",
+    "texts",
     "times",
-    "vec3_column",
+    "vec3",
+    "vec3s",
     "xyz",
 ]
 
@@ -58,11 +75,16 @@ COLUMN = {name: i for i, name in enumerate(FIELDS)}
 """Column of each field in a chunk's array."""
 
 
-def row(f: Any) -> tuple[float, ...]:
-    """One frame as the numbers of :data:`FIELDS` (same order)."""
+_ROW = struct.Struct(f"<{len(FIELDS)}d")
+_pack = _ROW.pack
+
+
+def row(f: Any) -> bytes:
+    """One frame as the numbers of :data:`FIELDS` (same order), packed as float64: a chunk's
+    rows joined are its array (:func:`rows_array`) without a conversion per number."""
     pf, pl = f.plane_f, f.plane_l  # [phi, theta, zeta, phi_dot, theta_dot, zeta_dot]
     # fmt: off
-    return (
+    return _pack(
         f.step, f.t, f.x, f.y, f.psi, f.speed, f.speed_cmd, f.psi_dot, f.twist, f.clearance,
         pf[1], pf[2], pl[1], pl[2],
         *f.target,
@@ -73,6 +95,11 @@ def row(f: Any) -> tuple[float, ...]:
         *f.f_wall,
     )
     # fmt: on
+
+
+def rows_array(rows: Sequence[bytes]) -> np.ndarray:
+    """``(len(rows), len(FIELDS))`` array of :func:`row` results."""
+    return np.frombuffer(b"".join(rows), dtype="<f8").reshape(len(rows), len(FIELDS))
 
 
 @dataclass(frozen=True)
@@ -140,6 +167,11 @@ CLEARANCE = Series(E.CLEARANCE, ("clearance",), ("clearance",), (CYAN,))
 
 
 # --- Arrow columns ----------------------------------------------------------------------------
+#
+# A chunk is sent as ``{descriptor: list array}`` (one list per row, the row's instances), straight
+# to the SDK's native ``send_arrow_chunk`` (:class:`~pure_courses.telemetry.rerun.RerunSink`): the
+# arrays are built here from numpy with the SDK's own descriptors and Arrow types, and nothing goes
+# through the archetype helpers (``rr.Scalars.columns`` ...), which convert row by row in Python.
 
 
 def xyz(points: Sequence[Sequence[float]] | np.ndarray, z: float) -> np.ndarray:
@@ -153,69 +185,98 @@ def ns(t: float) -> int:
     return round(t * 1e9)
 
 
-def times(stamps_ns: np.ndarray | Sequence[int]) -> rr.TimeColumn:
-    """The ``sim_time`` column of rows at ``stamps_ns`` [ns]."""
-    stamps = np.asarray(stamps_ns, dtype=np.int64).astype("timedelta64[ns]")
-    return rr.TimeColumn(E.TIMELINE, duration=stamps)
+_DURATION = pa.duration("ns")
 
 
-class _Arrow:
-    """A ready Arrow array as a component batch (``ComponentBatchLike``)."""
-
-    __slots__ = ("array",)
-
-    def __init__(self, array: pa.Array):
-        self.array = array
-
-    def as_arrow_array(self) -> pa.Array:
-        return self.array
+def times(stamps_ns: np.ndarray | Sequence[int]) -> pa.Array:
+    """The ``sim_time`` index of rows at ``stamps_ns`` [ns] (a duration array)."""
+    stamps = np.ascontiguousarray(stamps_ns, dtype=np.int64)
+    return pa.Array.from_buffers(_DURATION, len(stamps), [None, pa.py_buffer(stamps)])
 
 
-def _descriptor(columns: Any, component: str | None = None) -> rr.ComponentDescriptor:
-    for column in columns:
-        descriptor = column.component_descriptor()
-        if component is None or descriptor.component == component:
-            return descriptor
-    raise LookupError(component)
+def _descriptors(archetype: Any) -> dict[str, rr.ComponentDescriptor]:
+    """``{component name: descriptor}`` of an archetype's columns, as the SDK describes them."""
+    return {c.component_descriptor().component: c.component_descriptor() for c in archetype}
 
 
 _ORIGIN = [[0.0, 0.0, 0.0]]
-_ARROWS = rr.Arrows3D.columns(origins=_ORIGIN, vectors=[[1.0, 0.0, 0.0]])
-SCALARS = _descriptor(rr.Scalars.columns(scalars=[0.0]))
-ELLIPSOID_CENTERS = _descriptor(rr.Ellipsoids3D.columns(centers=_ORIGIN))
-BOX_CENTERS = _descriptor(rr.Boxes3D.columns(centers=_ORIGIN))
-ARROW_ORIGINS = _descriptor(_ARROWS, "Arrows3D:origins")
-ARROW_VECTORS = _descriptor(_ARROWS, "Arrows3D:vectors")
-STRIPS = _descriptor(rr.LineStrips3D.columns(strips=[_ORIGIN]))
+_ARROWS = _descriptors(rr.Arrows3D.columns(origins=_ORIGIN, vectors=[[1.0, 0.0, 0.0]]))
+_ELLIPSOIDS = _descriptors(rr.Ellipsoids3D.columns(centers=_ORIGIN, colors=[GREY]))
+_POINTS = _descriptors(rr.Points3D.columns(positions=_ORIGIN, colors=[GREY], labels=["x"]))
+_STRIPS = _descriptors(rr.LineStrips3D.columns(strips=[_ORIGIN], colors=[GREY], radii=[0.1]))
+_TEXT_LOG = _descriptors(rr.TextLog.columns(text=["x"], level=["INFO"]))
+SCALARS = _descriptors(rr.Scalars.columns(scalars=[0.0]))["Scalars:scalars"]
+ELLIPSOID_CENTERS = _ELLIPSOIDS["Ellipsoids3D:centers"]
+ELLIPSOID_COLORS = _ELLIPSOIDS["Ellipsoids3D:colors"]
+BOX_CENTERS = _descriptors(rr.Boxes3D.columns(centers=_ORIGIN))["Boxes3D:centers"]
+ARROW_ORIGINS = _ARROWS["Arrows3D:origins"]
+ARROW_VECTORS = _ARROWS["Arrows3D:vectors"]
+STRIPS = _STRIPS["LineStrips3D:strips"]
+STRIP_COLORS = _STRIPS["LineStrips3D:colors"]
+STRIP_RADII = _STRIPS["LineStrips3D:radii"]
+POINT_POSITIONS = _POINTS["Points3D:positions"]
+POINT_COLORS = _POINTS["Points3D:colors"]
+POINT_LABELS = _POINTS["Points3D:labels"]
+TEXT = _TEXT_LOG["TextLog:text"]
+LEVEL = _TEXT_LOG["TextLog:level"]
+_DOCUMENT = _descriptors(rr.TextDocument("x", media_type="text/markdown").as_component_batches())
+DOCUMENT_TEXT = _DOCUMENT["TextDocument:text"]
+DOCUMENT_MEDIA_TYPE = _DOCUMENT["TextDocument:media_type"]
 _VEC3 = rr.components.Translation3DBatch(_ORIGIN).as_arrow_array().type
 _STRIP = rr.components.LineStrip3DBatch([_ORIGIN]).as_arrow_array().type
 
 
-def _vec3(points: np.ndarray) -> pa.Array:
+def partition(values: pa.Array, lengths: Sequence[int] | np.ndarray) -> pa.ListArray:
+    """``values`` split into consecutive rows of ``lengths`` instances each."""
+    offsets = np.zeros(len(lengths) + 1, dtype=np.int32)
+    np.cumsum(lengths, out=offsets[1:])
+    return pa.ListArray.from_arrays(offsets, values)
+
+
+def _rows(values: pa.Array, per_row: int = 1) -> pa.ListArray:
+    """``values`` as rows of ``per_row`` instances each."""
+    return pa.ListArray.from_arrays(np.arange(0, len(values) + 1, per_row, dtype=np.int32), values)
+
+
+def vec3(points: np.ndarray) -> pa.Array:
+    """``(n, 3)`` points as n 3-D vectors (float32), not yet split into rows."""
     flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
     return pa.FixedSizeListArray.from_arrays(flat, type=_VEC3)
 
 
-def _offsets(n: int, per_row: int = 1) -> np.ndarray:
-    return np.arange(0, n * per_row + 1, per_row, dtype=np.int32)
+def scalars(values: np.ndarray) -> pa.ListArray:
+    """``(rows, k)`` values as Scalars rows of ``k`` instances each."""
+    k = values.shape[1]
+    return _rows(pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1)), k)
 
 
-def scalar_column(values: np.ndarray) -> rr.ComponentColumn:
-    """``(rows, k)`` values as a Scalars column of ``k`` instances per row."""
-    n, k = values.shape
-    batch = _Arrow(pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1)))
-    return rr.ComponentColumn(SCALARS, batch, offsets=_offsets(n, k))
+def vec3s(points: np.ndarray) -> pa.ListArray:
+    """One 3-D vector per row (centres, origins, vectors)."""
+    return _rows(vec3(points))
 
 
-def vec3_column(descriptor: rr.ComponentDescriptor, points: np.ndarray) -> rr.ComponentColumn:
-    """One 3-D vector per row (centres, origins, vectors: ``descriptor`` says which)."""
-    return rr.ComponentColumn(descriptor, _Arrow(_vec3(points)), offsets=_offsets(len(points)))
+def rgba(colors: Sequence[RGB]) -> np.ndarray:
+    """Colours ``(r, g, b[, a])`` packed as Rerun does: ``0xRRGGBBAA`` (opaque if no alpha)."""
+    c = np.array([(*rgb, 255)[:4] for rgb in colors], dtype=np.uint32).reshape(-1, 4)
+    return (c[:, 0] << 24) | (c[:, 1] << 16) | (c[:, 2] << 8) | c[:, 3]
 
 
-def strip_column(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> rr.ComponentColumn:
+def colors(rows: Sequence[RGB]) -> pa.ListArray:
+    """One colour per row."""
+    return _rows(pa.array(rgba(rows)))
+
+
+def texts(rows: Sequence[str]) -> pa.ListArray:
+    """One string per row."""
+    return _rows(pa.array(rows, type=pa.utf8()))
+
+
+def strips(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> pa.ListArray:
     """One line strip per row: ``points[start:end]`` for each ``(start, end)`` of ``ranges``."""
-    index = np.concatenate([np.arange(a, b) for a, b in ranges])
-    lengths = np.array([b - a for a, b in ranges], dtype=np.int32)
-    offsets = pa.array(np.concatenate(([0], np.cumsum(lengths))).astype(np.int32))
-    strips = pa.ListArray.from_arrays(offsets, _vec3(points[index]), type=_STRIP)
-    return rr.ComponentColumn(STRIPS, _Arrow(strips), offsets=_offsets(len(ranges)))
+    bounds = np.asarray(ranges, dtype=np.int64).reshape(-1, 2)
+    lengths = bounds[:, 1] - bounds[:, 0]
+    offsets = np.zeros(len(bounds) + 1, dtype=np.int32)
+    np.cumsum(lengths, out=offsets[1:])
+    # index of every point of every strip: its strip's start plus its place in the strip
+    index = np.repeat(bounds[:, 0] - offsets[:-1], lengths) + np.arange(offsets[-1])
+    return _rows(pa.ListArray.from_arrays(offsets, vec3(points[index]), type=_STRIP))

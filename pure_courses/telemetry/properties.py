@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import math
+from functools import cache
 from importlib import metadata
 from pathlib import Path
 from typing import Any
@@ -44,7 +45,9 @@ def _yaml_text(obj: Any) -> str:
     return source if source else yaml.safe_dump(obj.to_dict(), sort_keys=False, allow_unicode=True)
 
 
+@cache
 def _rerun_version() -> str:
+    """The installed rerun-sdk's version (read once: the package metadata lookup costs ~2 ms)."""
     try:
         return metadata.version("rerun-sdk")
     except metadata.PackageNotFoundError:  # pragma: no cover - rerun-sdk is a dependency

@@ -3,20 +3,21 @@
 :class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`. When it is attached it
 opens a recording with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`) and logs,
 once and static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`)
-and the series styles. During the run it keeps each frame's numbers (a tuple, not the frame) and,
-every ``chunk_s`` of simulated time, sends the buffered rows as columns (``send_columns``, one
-call per entity; :mod:`~pure_courses.telemetry.columns`): a ``log`` per step costs ~100 µs and
-would dominate a run, a column send of a whole chunk costs about as much as one ``log``. Short
-chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
-(:data:`FILE_CHUNK_S`). At the end it logs the score card and closes the recording (a file gets
-its footer). The sink only reads frames: it changes nothing in the run.
+and the series styles; the blueprint and the static course are built once per course and process
+and sent as prebuilt native chunks (:mod:`~pure_courses.telemetry.prebuilt`). During the run it
+keeps each frame's numbers (:func:`~pure_courses.telemetry.columns.row`, packed bytes, not the
+frame) and, every ``chunk_s`` of simulated time, sends the buffered rows as columns, one native
+``send_arrow_chunk`` per entity with Arrow arrays built from numpy
+(:mod:`~pure_courses.telemetry.columns`): a ``log`` per step costs ~100 µs and would dominate a
+run. Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
+(:data:`FILE_CHUNK_S`: every chunk costs the SDK the same per entity, whatever its rows). At the
+end it logs the score card and closes the recording (a file gets its footer). The sink only reads
+frames: it changes nothing in the run.
 
 Entity paths and the timeline are those of :mod:`~pure_courses.telemetry.entities`; times are
 the frames' ``t`` rounded to the nanosecond on the ``sim_time`` duration timeline.
 
-Cost (``benchmarks/bench_telemetry.py``, ``benchmarks/RESULTS.md``): ~25-35 ms per recording (the
-blueprint, the static course, the file's footer) and a few µs per 5 ms step, next to 70-100 µs
-per step for the loop; 0.24 MB per file and ~4.3 MB per simulated minute.
+Cost: ``benchmarks/bench_telemetry.py``, ``benchmarks/RESULTS.md`` (section Telemetry).
 
 >>> from pure_courses.telemetry import attach_rerun                       # doctest: +SKIP
 >>> sink = attach_rerun(sim, "out/run.rrd")                               # doctest: +SKIP
@@ -27,19 +28,23 @@ from __future__ import annotations
 
 import atexit
 import math
+import time
 import uuid
 import weakref
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pyarrow as pa
 import rerun as rr
+import rerun_bindings as bindings
 
+from pure_courses.course import Course
 from pure_courses.course.geometry import circle_outline
 from pure_courses.telemetry import columns as C
 from pure_courses.telemetry import entities as E
-from pure_courses.telemetry.blueprint import make_blueprint
 from pure_courses.telemetry.entities import (
     BLUE,
     CYAN,
@@ -63,6 +68,15 @@ from pure_courses.telemetry.eventlog import (
     level,
     mark_color,
 )
+from pure_courses.telemetry.prebuilt import (
+    CACHE_SIZE,
+    Capture,
+    capture,
+    chunks_of,
+    prebuilt_blueprint,
+    property_chunks,
+    send_chunks,
+)
 from pure_courses.telemetry.properties import recording_properties, score_card_properties
 from pure_courses.telemetry.viewer import RerunTarget, parse_target, require_viewer, spawn_viewer
 
@@ -85,6 +99,11 @@ Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.
 ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
 
 _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
+
+_PIECE_STYLE = {  # a closed trail piece's colour and width, sent with its strip
+    C.STRIP_COLORS: C.colors([TRAIL_COLOR]),
+    C.STRIP_RADII: C.partition(pa.array([TRAIL_RADIUS_M], pa.float32()), [1]),
+}
 
 _OPEN: weakref.WeakSet[RerunSink] = weakref.WeakSet()  # recordings not closed yet
 
@@ -195,18 +214,20 @@ class RerunSink:
         """Send the buffered rows and the score card, then close the recording (idempotent)."""
         if self._rec is None:
             return
-        self._flush()
         rec = self._rec
-        self._close_trail()
-        card = self._resolve_score_card()
-        if card is not None:
-            self._log_score_card(card)
-        self._rec = None
-        _OPEN.discard(self)
         try:
-            rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+            self._flush()
+            self._close_trail()
+            card = self._resolve_score_card()
+            if card is not None:
+                self._log_score_card(card)
         finally:
-            rec.disconnect()
+            self._rec = None
+            _OPEN.discard(self)
+            try:
+                rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+            finally:
+                rec.disconnect()
 
     def __enter__(self) -> RerunSink:
         return self
@@ -229,22 +250,27 @@ class RerunSink:
 
     def _begin(self) -> None:
         sim, t = self.sim, self.target
-        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
-        blueprint = make_blueprint(sim.course)
+        # No default properties: the start time goes with the name (one chunk, not two).
+        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4(), send_properties=False)
+        start_ns = time.time_ns()
         if t.kind == "file":
             path = self._file_path()
-            rec.save(path, default_blueprint=blueprint)
+            rec.save(path)
             self.paths.append(path)
         else:
             if t.kind == "spawn" and self._run == 0:
                 self.viewer_pid = spawn_viewer(t.port)
             else:
                 require_viewer(t.url)
-            rec.connect_grpc(t.url, default_blueprint=blueprint)
+            rec.connect_grpc(t.url)
+        # What ``default_blueprint=`` of save/connect_grpc does (the app's default blueprint, not
+        # the active one), without waiting for the sink to take the blueprint.
+        rec.send_blueprint(prebuilt_blueprint(sim.course), make_active=False, make_default=True)
         self._rec = rec
+        self._native = rec.to_native()
         _OPEN.add(self)
         self._seen = -1  # step of the last frame received
-        self._rows: list[tuple[float, ...]] = []  # the chunk: columns.row() of each frame
+        self._rows: list[bytes] = []  # the chunk: columns.row() of each frame
         self._events: list[Any] = []  # the chunk's events
         self._projected: list[Any] = []  # the chunk's projected positions, every MAP_EVERY steps
         self._projected_last: Any = None
@@ -256,155 +282,33 @@ class RerunSink:
         self._marks: list[tuple[float, float, RGB, str]] = []
         self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
         name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"
+        rec.send_recording_start_time_nanos(start_ns)
         rec.send_recording_name(name if self._run == 0 else f"{name} · run {self._run + 1}")
-        for prop, fields in recording_properties(sim).items():
-            rec.send_property(prop, rr.AnyValues(**fields))
-        self._log_static()
+        # The properties and the static course (prebuilt once per course), in one call.
+        radius = float(sim.loop.params.footprint_radius_m)
+        static = course_chunks(sim.course, radius, self._sens_keys)
+        send_chunks([*property_chunks(recording_properties(sim)), *static], rec)
         self._color_state: list[bool | None] = [None] * len(self._red)  # as last logged
         self._send_indicator_colors([(0.0, self._red)])
 
-    # ------------------------------------------------------------------ static content
-    def _log(self, entity: str, archetype: Any) -> None:
-        assert self._rec is not None
-        self._rec.log(entity, archetype, static=True)
-
-    def _strips(
-        self,
-        part: str,
-        lines: Sequence[Any],
-        color: RGB,
-        radius: float,
-        labels: list[str] | None = None,
-    ) -> None:
-        if lines:
-            self._log(
-                E.course_entity(part),
-                rr.LineStrips3D(
-                    [C.xyz(line, Z_LINES) for line in lines],
-                    colors=[color],
-                    radii=[radius],
-                    labels=labels,
-                    show_labels=False if labels is not None else None,
-                ),
-            )
-
-    def _log_static(self) -> None:
-        course = self.sim.course
-        self._log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP)
-        (x0, y0), (x1, y1) = course.arena.min, course.arena.max
-        self._strips("arena", [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], GREY, 0.005)
-        self._strips(
-            "walls", course.walls, DARK, 0.03, [f"walls[{i}]" for i in range(len(course.walls))]
-        )
-        self._strips(
-            "tape", course.tape, TAPE_YELLOW, 0.02, [f"tape[{i}]" for i in range(len(course.tape))]
-        )
-        self._log_hallways_and_obstacles()
-        gates = course.checkpoints
-        self._strips("checkpoints", gates, BLUE, 0.012, [f"gate {i}" for i in range(len(gates))])
-        self._strips("route", [course.route], CYAN, 0.008)
-        goal = course.goal
-        self._strips("goal", [circle_outline(goal.center, goal.radius, 48)], GREEN, 0.015, ["goal"])
-        start = course.start
-        heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
-        self._log(
-            E.course_entity("start"),
-            rr.Arrows3D(
-                origins=[[start.x, start.y, Z_LINES]],
-                vectors=[heading],
-                colors=[GREY],
-                labels=["start"],
-            ),
-        )
-        self._strips(
-            "projected_paths", [ob.track for ob in course.projected_obstacles], LILAC, 0.006
-        )
-        for i, ind in enumerate(course.indicators):
-            self._log(
-                E.indicator_entity(i),
-                rr.Ellipsoids3D(
-                    centers=[[*ind.center, Z_DISC]],
-                    half_sizes=[[ind.radius, ind.radius, 0.002]],
-                    fill_mode="Solid",
-                    labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
-                    show_labels=False,
-                ),
-            )
-        for i, ob in enumerate(course.projected_obstacles):
-            if ob.shape == "circle":
-                half = [[ob.radius, ob.radius, 0.003]]
-                shape = rr.Ellipsoids3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
-            else:
-                half = [[ob.size[0] / 2, ob.size[1] / 2, 0.003]]
-                shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
-            self._log(E.projected_entity(i), shape)
-        r = self.sim.loop.params.footprint_radius_m
-        self._log(
-            E.FOOTPRINT,
-            rr.Ellipsoids3D(half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"),
-        )
-        # Static values shadow temporal ones of the same component: only the styles are static.
-        self._log(E.HEADING, rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]))
-        self._log(
-            E.TRAIL_RECENT,
-            rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
-        )
-        self._log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]))
-        for s in (*C.SERIES, C.CLEARANCE):
-            self._log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)))
-        self._log(E.MOTOR_LIMIT, rr.SeriesLines(names=["+limit", "−limit"], colors=[RED, RED]))
-        if self._sens_keys:
-            self._log(E.SENSITIVITIES, rr.SeriesLines(names=list(self._sens_keys)))
-
-    def _log_hallways_and_obstacles(self) -> None:
-        course = self.sim.course
-
-        def edge_color(edges: str) -> RGB:
-            return DARK if edges == "wall" else TAPE_YELLOW
-
-        if course.hallways:
-            lines, colors, labels = [], [], []
-            for i, hallway in enumerate(course.hallways):
-                for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
-                    lines.append(C.xyz(line, Z_LINES))
-                    colors.append(edge_color(hallway.edges))
-                    labels.append(f"hallways[{i}] {side} edge ({hallway.edges})")
-            self._log(
-                E.course_entity("hallways"),
-                rr.LineStrips3D(
-                    lines, colors=colors, radii=[0.02], labels=labels, show_labels=False
-                ),
-            )
-        obs = course.static_obstacles
-        if obs:
-            self._log(
-                E.course_entity("static_obstacles"),
-                rr.LineStrips3D(
-                    [C.xyz(o.outline(), Z_LINES) for o in obs],
-                    colors=[edge_color(o.edges) for o in obs],
-                    radii=[0.025],
-                    labels=[
-                        f"static_obstacles[{i}] {o.shape} ({o.edges})" for i, o in enumerate(obs)
-                    ],
-                    show_labels=False,
-                ),
-            )
-
     # ------------------------------------------------------------------ chunks
-    def _send(self, entity: str, times: rr.TimeColumn, columns: Any) -> None:
-        assert self._rec is not None
-        self._rec.send_columns(entity, indexes=[times], columns=columns)
+    def _send(self, entity: str, times: pa.Array, components: dict[Any, pa.Array]) -> None:
+        """One chunk of ``entity``: rows at ``times`` (``sim_time``), ``{descriptor: column}``
+        (what ``send_columns`` sends, without its per-call conversion)."""
+        bindings.send_arrow_chunk(
+            entity, timelines={E.TIMELINE: times}, components=components, recording=self._native
+        )
 
     def _flush(self) -> None:
         """Send the chunk: every buffered row, as columns, one call per entity."""
         if not self._rows or self._rec is None:
             return
-        a = np.array(self._rows, dtype=np.float64)
+        a = C.rows_array(self._rows)
         self._rows = []
         ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
         times = C.times(ns)
         for s in C.SERIES:
-            self._send(s.path, times, [C.scalar_column(a[:, s.index] * s.scale)])
+            self._send(s.path, times, {C.SCALARS: C.scalars(a[:, s.index] * s.scale)})
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
@@ -426,22 +330,22 @@ class RerunSink:
             k = np.append(k, len(a) - 1)
         times = C.times(ns[k])
         xyz = np.column_stack([a[k, _X], a[k, _Y], np.full(len(k), Z_DEVICE)])
-        self._send(E.FOOTPRINT, times, [C.vec3_column(C.ELLIPSOID_CENTERS, xyz)])
+        centers = C.vec3s(xyz)
+        self._send(E.FOOTPRINT, times, {C.ELLIPSOID_CENTERS: centers})
         psi = a[k, _PSI]
         arrow = HEADING_ARROW_M * np.column_stack([np.cos(psi), np.sin(psi), np.zeros(len(k))])
-        heading = [C.vec3_column(C.ARROW_ORIGINS, xyz), C.vec3_column(C.ARROW_VECTORS, arrow)]
-        self._send(E.HEADING, times, heading)
+        self._send(E.HEADING, times, {C.ARROW_ORIGINS: centers, C.ARROW_VECTORS: C.vec3s(arrow)})
         clearance = C.CLEARANCE
-        self._send(clearance.path, times, [C.scalar_column(a[np.ix_(k, clearance.index)])])
+        self._send(clearance.path, times, {C.SCALARS: C.scalars(a[np.ix_(k, clearance.index)])})
         if not self._track_projected:
             return
         positions = self._projected + ([] if on_grid[-1] else [self._projected_last])
         self._projected = []
         p = np.array(positions, dtype=np.float64)  # (rows, obstacle, 2)
         for i, ob in enumerate(self.sim.course.projected_obstacles):
-            centers = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])
+            xyz = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])
             desc = C.ELLIPSOID_CENTERS if ob.shape == "circle" else C.BOX_CENTERS
-            self._send(E.projected_entity(i), times, [C.vec3_column(desc, centers)])
+            self._send(E.projected_entity(i), times, {desc: C.vec3s(xyz)})
 
     def _trail(self, steps: np.ndarray, ns: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
         """Trail points every TRAIL_EVERY steps; a closed piece (an entity of its own) every
@@ -462,12 +366,11 @@ class RerunSink:
             ranges.append((start, end))
         self._open = points[start:]
         if rows:
-            self._send(E.TRAIL_RECENT, C.times(rows), [C.strip_column(points, ranges)])
+            self._send(E.TRAIL_RECENT, C.times(rows), {C.STRIPS: C.strips(points, ranges)})
 
     def _send_piece(self, points: np.ndarray, t_ns: int) -> None:
-        style = rr.LineStrips3D.columns(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M])
-        column = [C.strip_column(points, [(0, len(points))]), *style]
-        self._send(E.trail_piece_entity(self._piece), C.times([t_ns]), column)
+        strip = {C.STRIPS: C.strips(points, [(0, len(points))]), **_PIECE_STYLE}
+        self._send(E.trail_piece_entity(self._piece), C.times([t_ns]), strip)
         self._piece += 1
 
     def _close_trail(self) -> None:
@@ -483,18 +386,18 @@ class RerunSink:
         )
         if len(points) > 1:
             self._send_piece(points, t_ns)
-            self._send(E.TRAIL_RECENT, C.times([t_ns]), [C.strip_column(end, [(0, 1)])])
+            self._send(E.TRAIL_RECENT, C.times([t_ns]), {C.STRIPS: C.strips(end, [(0, 1)])})
         self._open = end
 
     def _send_sparse(self, t0_ns: int, t1_ns: int) -> None:
         """Values that change seldom: a row at each end of the chunk."""
         ends = C.times([t0_ns, t1_ns])
         limit = float(self.sim.loop.wheels.limit_nm)
-        self._send(E.MOTOR_LIMIT, ends, rr.Scalars.columns(scalars=[[limit, -limit]] * 2))
+        self._send(E.MOTOR_LIMIT, ends, {C.SCALARS: C.scalars(np.array([[limit, -limit]] * 2))})
         if self._sens_keys:
             sens = self.sim.loop.sensitivities()
             row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
-            self._send(E.SENSITIVITIES, ends, rr.Scalars.columns(scalars=[row, row]))
+            self._send(E.SENSITIVITIES, ends, {C.SCALARS: C.scalars(np.array([row, row]))})
 
     def _log_events(self, events: Sequence[Any]) -> None:
         infractions = [e for e in events if is_infraction(e.kind)]
@@ -504,9 +407,10 @@ class RerunSink:
                 self._send(
                     entity,
                     C.times([C.ns(e.t) for e in group]),
-                    rr.TextLog.columns(
-                        text=[event_text(e) for e in group], level=[level(e.kind) for e in group]
-                    ),
+                    {
+                        C.TEXT: C.texts([event_text(e) for e in group]),
+                        C.LEVEL: C.texts([level(e.kind) for e in group]),
+                    },
                 )
         marked = [e for e in events if e.kind not in QUIET_KINDS]
         if not marked:
@@ -517,18 +421,25 @@ class RerunSink:
             rows.append(C.ns(e.t))
             lengths.append(len(self._marks))
         marks = [m for n in lengths for m in self._marks[:n]]  # row r: every mark up to event r
+        positions = C.xyz([(m[0], m[1]) for m in marks], Z_MARKS)
         self._send(
             E.EVENT_MARKS,
             C.times(rows),
-            rr.Points3D.columns(
-                positions=C.xyz([(m[0], m[1]) for m in marks], Z_MARKS),
-                colors=[m[2] for m in marks],
-                labels=[m[3] for m in marks],
-            ).partition(lengths),
+            {
+                C.POINT_POSITIONS: C.partition(C.vec3(positions), lengths),
+                C.POINT_COLORS: C.partition(pa.array(C.rgba([m[2] for m in marks])), lengths),
+                C.POINT_LABELS: C.partition(pa.array([m[3] for m in marks], pa.utf8()), lengths),
+            },
         )
 
     def _send_indicator_colors(self, changes: list[tuple[float, tuple[bool, ...]]]) -> None:
-        """A colour row where an indicator's state changes: ``changes`` are ``(t [s], states)``."""
+        for chunk in self._indicator_colors(changes):
+            self._send(*chunk)
+
+    def _indicator_colors(self, changes: list[tuple[float, tuple[bool, ...]]]) -> list[tuple]:
+        """A colour row where an indicator's state changes (``changes`` are ``(t [s], states)``):
+        the chunks ``(entity, times, components)`` to send."""
+        chunks = []
         for i, shown in enumerate(self._color_state):
             rows = []
             for t, state in changes:
@@ -537,11 +448,14 @@ class RerunSink:
                     rows.append((C.ns(t), shown))
             self._color_state[i] = shown
             if rows:
-                self._send(
-                    E.indicator_entity(i),
-                    C.times([n for n, _ in rows]),
-                    rr.Ellipsoids3D.columns(colors=[RED if red else GREEN for _, red in rows]),
+                chunks.append(
+                    (
+                        E.indicator_entity(i),
+                        C.times([n for n, _ in rows]),
+                        {C.ELLIPSOID_COLORS: C.colors([RED if red else GREEN for _, red in rows])},
+                    )
                 )
+        return chunks
 
     # ------------------------------------------------------------------ the end
     def _resolve_score_card(self) -> dict[str, Any] | None:
@@ -560,12 +474,149 @@ class RerunSink:
 
     def _log_score_card(self, card: dict[str, Any]) -> None:
         assert self._rec is not None
-        self._rec.send_property("score_card", rr.AnyValues(**score_card_properties(card)))
-        self._log(E.SCORE_CARD, rr.TextDocument(card_markdown(card), media_type="text/markdown"))
+        doc = {
+            C.DOCUMENT_TEXT: pa.array([card_markdown(card)], pa.utf8()),
+            C.DOCUMENT_MEDIA_TYPE: pa.array(["text/markdown"], pa.utf8()),
+        }
+        chunks = property_chunks({"score_card": score_card_properties(card)})
+        send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])], self._rec)
         # Infractions only the card knows (missed checkpoints) join the log and the map.
         late = late_infractions(card)
         if late:
             self._log_events(late)
+
+
+# ---------------------------------------------------------------------- static content
+
+
+def _strips(
+    log: Capture,
+    part: str,
+    lines: Sequence[Any],
+    color: RGB,
+    radius: float,
+    labels: list[str] | None = None,
+) -> None:
+    if lines:
+        log.log(
+            E.course_entity(part),
+            rr.LineStrips3D(
+                [C.xyz(line, Z_LINES) for line in lines],
+                colors=[color],
+                radii=[radius],
+                labels=labels,
+                show_labels=False if labels is not None else None,
+            ),
+            static=True,
+        )
+
+
+def _hallways_and_obstacles(log: Capture, course: Course) -> None:
+    def edge_color(edges: str) -> RGB:
+        return DARK if edges == "wall" else TAPE_YELLOW
+
+    if course.hallways:
+        lines, colors, labels = [], [], []
+        for i, hallway in enumerate(course.hallways):
+            for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
+                lines.append(C.xyz(line, Z_LINES))
+                colors.append(edge_color(hallway.edges))
+                labels.append(f"hallways[{i}] {side} edge ({hallway.edges})")
+        log.log(
+            E.course_entity("hallways"),
+            rr.LineStrips3D(lines, colors=colors, radii=[0.02], labels=labels, show_labels=False),
+            static=True,
+        )
+    obs = course.static_obstacles
+    if obs:
+        log.log(
+            E.course_entity("static_obstacles"),
+            rr.LineStrips3D(
+                [C.xyz(o.outline(), Z_LINES) for o in obs],
+                colors=[edge_color(o.edges) for o in obs],
+                radii=[0.025],
+                labels=[f"static_obstacles[{i}] {o.shape} ({o.edges})" for i, o in enumerate(obs)],
+                show_labels=False,
+            ),
+            static=True,
+        )
+
+
+def _log_course(log: Capture, course: Course, footprint_radius: float, sens_keys: tuple) -> None:
+    """Everything static a recording of ``course`` begins with, logged to ``log``."""
+    log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    (x0, y0), (x1, y1) = course.arena.min, course.arena.max
+    _strips(log, "arena", [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], GREY, 0.005)
+    walls, tape = course.walls, course.tape
+    _strips(log, "walls", walls, DARK, 0.03, [f"walls[{i}]" for i in range(len(walls))])
+    _strips(log, "tape", tape, TAPE_YELLOW, 0.02, [f"tape[{i}]" for i in range(len(tape))])
+    _hallways_and_obstacles(log, course)
+    gates = course.checkpoints
+    _strips(log, "checkpoints", gates, BLUE, 0.012, [f"gate {i}" for i in range(len(gates))])
+    _strips(log, "route", [course.route], CYAN, 0.008)
+    goal = course.goal
+    _strips(log, "goal", [circle_outline(goal.center, goal.radius, 48)], GREEN, 0.015, ["goal"])
+    start = course.start
+    heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
+    log.log(
+        E.course_entity("start"),
+        rr.Arrows3D(
+            origins=[[start.x, start.y, Z_LINES]],
+            vectors=[heading],
+            colors=[GREY],
+            labels=["start"],
+        ),
+        static=True,
+    )
+    _strips(log, "projected_paths", [ob.track for ob in course.projected_obstacles], LILAC, 0.006)
+    for i, ind in enumerate(course.indicators):
+        log.log(
+            E.indicator_entity(i),
+            rr.Ellipsoids3D(
+                centers=[[*ind.center, Z_DISC]],
+                half_sizes=[[ind.radius, ind.radius, 0.002]],
+                fill_mode="Solid",
+                labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
+                show_labels=False,
+            ),
+            static=True,
+        )
+    for i, ob in enumerate(course.projected_obstacles):
+        if ob.shape == "circle":
+            half = [[ob.radius, ob.radius, 0.003]]
+            shape = rr.Ellipsoids3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
+        else:
+            half = [[ob.size[0] / 2, ob.size[1] / 2, 0.003]]
+            shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
+        log.log(E.projected_entity(i), shape, static=True)
+    r = footprint_radius
+    log.log(
+        E.FOOTPRINT,
+        rr.Ellipsoids3D(half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"),
+        static=True,
+    )
+    # Static values shadow temporal ones of the same component: only the styles are static.
+    log.log(E.HEADING, rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]), static=True)
+    log.log(
+        E.TRAIL_RECENT,
+        rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
+        static=True,
+    )
+    log.log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]), static=True)
+    for s in (*C.SERIES, C.CLEARANCE):
+        log.log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)), static=True)
+    log.log(
+        E.MOTOR_LIMIT, rr.SeriesLines(names=["+limit", "−limit"], colors=[RED, RED]), static=True
+    )
+    if sens_keys:
+        log.log(E.SENSITIVITIES, rr.SeriesLines(names=list(sens_keys)), static=True)
+
+
+@lru_cache(maxsize=CACHE_SIZE)
+def course_chunks(course: Course, footprint_radius: float, sens_keys: tuple[str, ...]) -> tuple:
+    """The static content of a recording on ``course`` as native chunks, built once per process
+    (:mod:`~pure_courses.telemetry.prebuilt`): course geometry, shapes and series styles."""
+    return chunks_of(capture(lambda log: _log_course(log, course, footprint_radius, sens_keys)))
 
 
 def attach_rerun(

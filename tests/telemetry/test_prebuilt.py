@@ -1,0 +1,184 @@
+"""What the sink's shortcuts send is what the SDK's own calls would: the blueprint and the static
+course built once per process (native chunks), the Arrow columns built from numpy, the chunks sent
+during the run. Each is compared with the plain SDK way, read back from the files."""
+
+from __future__ import annotations
+
+import re
+import uuid
+
+import numpy as np
+import pytest
+import rerun as rr
+from rerun.chunk import RrdReader
+
+from pure_courses.telemetry import attach_rerun
+from pure_courses.telemetry import columns as C
+from pure_courses.telemetry import entities as E
+from pure_courses.telemetry.blueprint import make_blueprint
+from pure_courses.telemetry.prebuilt import prebuilt_blueprint, property_chunks, send_chunks
+from pure_courses.telemetry.rerun import _log_course, course_chunks
+
+from .conftest import FrameLog, braking_simulation, read_rrd
+
+_UUID = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
+def _blueprint_rows(path) -> list[str]:
+    """Every blueprint chunk of ``path`` as text, view and container ids blanked, sorted."""
+    reader = RrdReader(str(path))
+    (store,) = reader.blueprints()
+    rows = []
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        data = {
+            n: batch.column(n).to_pylist()
+            for n in batch.schema.names
+            if not n.startswith("rerun.") and n != "log_time"
+        }
+        rows.append(_UUID.sub("ID", repr((chunk.entity_path, data))))
+    return sorted(rows)
+
+
+def _blank_ids(rows: list[str]) -> list[str]:
+    # container contents and the viewport refer to children by id (bytes): blank those too
+    return sorted(re.sub(r"\[\[\[(\d+, ){15}\d+\]", "[[[ID]", r) for r in rows)
+
+
+def test_prebuilt_blueprint_is_the_sdk_blueprint(tmp_path):
+    course = braking_simulation().course
+    sdk, ours = tmp_path / "sdk.rrd", tmp_path / "ours.rrd"
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(sdk, default_blueprint=make_blueprint(course))
+    rec.flush()
+    rec.disconnect()
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(ours)
+    rec.send_blueprint(prebuilt_blueprint(course), make_active=False, make_default=True)
+    rec.flush()
+    rec.disconnect()
+    assert _blank_ids(_blueprint_rows(ours)) == _blank_ids(_blueprint_rows(sdk))
+    assert prebuilt_blueprint(course) is prebuilt_blueprint(course)  # built once
+
+
+def test_prebuilt_static_course_is_what_rr_log_sends(tmp_path):
+    sim = braking_simulation()
+    keys = tuple(sorted(sim.loop.sensitivities()))
+    radius = float(sim.loop.params.footprint_radius_m)
+    sdk, ours = tmp_path / "sdk.rrd", tmp_path / "ours.rrd"
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(sdk)
+    _log_course(rec, sim.course, radius, keys)  # the archetypes through rr.log
+    rec.flush()
+    rec.disconnect()
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(ours)
+    send_chunks(course_chunks(sim.course, radius, keys), rec)
+    rec.flush()
+    rec.disconnect()
+    a, b = read_rrd(sdk).static, read_rrd(ours).static
+    a.pop("/__properties", None), b.pop("/__properties", None)  # the SDK's start time
+    assert a == b
+    assert len(a) > 20
+
+
+def test_properties_are_what_send_property_sends(tmp_path):
+    from pure_courses.telemetry.properties import read_properties
+
+    props = {"run": {"seed": 3, "policy": "x", "mass_kg": 80.5, "ok": True}}
+    sdk, ours = tmp_path / "sdk.rrd", tmp_path / "ours.rrd"
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(sdk)
+    rec.send_property("run", rr.AnyValues(**props["run"]))
+    rec.flush()
+    rec.disconnect()
+    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+    rec.save(ours)
+    send_chunks(property_chunks(props), rec)
+    rec.flush()
+    rec.disconnect()
+    assert read_properties(ours)["run"] == read_properties(sdk)["run"] == props["run"]
+    assert read_rrd(ours).static["/__properties/run"] == read_rrd(sdk).static["/__properties/run"]
+
+
+def test_recordings_after_the_first_hold_the_same(tmp_path):
+    """The prebuilt chunks are shared: a second recording of the course is just as complete."""
+    contents = []
+    for i in range(2):
+        sim = braking_simulation()
+        attach_rerun(sim, str(tmp_path / f"run{i}.rrd"))
+        sim.run()
+        contents.append(read_rrd(tmp_path / f"run{i}.rrd"))
+        RrdReader(str(tmp_path / f"run{i}.rrd")).store()  # finalised: the footer is there
+    first, second = contents
+    for c in contents:
+        c.static.pop("/__properties")  # the start time
+    assert first.static == second.static
+    assert first.temporal == second.temporal
+    assert _blueprint_rows(tmp_path / "run0.rrd") == _blueprint_rows(tmp_path / "run1.rrd")
+
+
+@pytest.mark.parametrize("chunk_s", [0.3, 1.0])
+def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
+    """Rows sent in many chunks during the run, or in one at the end, are the same rows."""
+    runs = {}
+    for label, seconds in (("one", 100.0), ("many", chunk_s)):
+        sim = braking_simulation()
+        attach_rerun(sim, str(tmp_path / f"{label}.rrd"), chunk_s=seconds)
+        sim.run()
+        runs[label] = read_rrd(tmp_path / f"{label}.rrd")
+    one, many = runs["one"], runs["many"]
+    for c in (one, many):
+        c.static.pop("/__properties")
+    assert one.static == many.static
+    assert set(one.temporal) == set(many.temporal)
+    assert any(e.startswith(f"/{E.TRAIL}/") for e in one.temporal)
+    for entity, data in one.temporal.items():
+        for component in data:
+            if component == "sim_time":
+                continue
+            t1, v1 = one.rows(entity, component)
+            t2, v2 = many.rows(entity, component)
+            if entity.startswith("/plots/") and entity != f"/{E.CLEARANCE}":
+                sparse = entity in (f"/{E.MOTOR_LIMIT}", f"/{E.SENSITIVITIES}")
+                if not sparse:  # a row per step, whatever the chunks
+                    np.testing.assert_array_equal(t1, t2)
+                    assert v1 == v2, (entity, component)
+                    continue
+            # Poses and sparse series add a row at the end of each chunk: the same rows and more.
+            later = dict(zip(t2.tolist(), v2, strict=True))
+            assert set(t1.tolist()) <= set(later), (entity, component)
+            assert [later[t] for t in t1.tolist()] == v1, (entity, component)
+
+
+def test_rows_pack_every_field_of_a_frame():
+    sim = braking_simulation()
+    log = FrameLog()
+    sim.add_observer(log)
+    for _ in range(30):
+        sim.step()
+    a = C.rows_array([C.row(f) for f in log.frames])
+    assert a.shape == (30, len(C.FIELDS))
+    f = log.frames[-1]
+    expected = {
+        "step": f.step,
+        "t": f.t,
+        "speed": f.speed,
+        "theta_f": f.plane_f[1],
+        "zeta_l": f.plane_l[2],
+        "twist_target": f.target[2],
+        "tau_z": f.tau[2],
+        "m3": f.motors[2],
+        "f_wall_l": f.f_wall[1],
+    }
+    for field, value in expected.items():
+        assert a[-1, C.COLUMN[field]] == value, field
+
+
+def test_strips_take_each_range_of_points():
+    points = np.arange(60, dtype=np.float64).reshape(20, 3)
+    ranges = [(0, 3), (2, 7), (7, 8), (5, 20)]
+    strips = C.strips(points, ranges).to_pylist()
+    assert len(strips) == len(ranges)
+    for (strip,), (start, end) in zip(strips, ranges, strict=True):
+        np.testing.assert_array_equal(np.array(strip), points[start:end])
