@@ -1,7 +1,8 @@
 """Build script: the package is pure Python; its hot path is also compiled with Cython.
 
 The modules in :data:`COMPILED` (the physics, controller, rider, world and loop code run at
-200 Hz) are compiled from the very same ``.py`` sources into extension modules, which Python
+200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside a source types
+some classes' attributes as C doubles), which Python
 imports in place of the sources. Nothing else changes: the sources stay the reference, and
 ``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
 or was built from another version of its source. Set ``PURE_COURSES_NO_COMPILE=1`` to install
@@ -10,7 +11,7 @@ without compiling; if compiling fails (no C compiler), the install goes on in pu
 
 from __future__ import annotations
 
-import hashlib
+import importlib.util
 import json
 import os
 import sys
@@ -20,7 +21,7 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 HERE = Path(__file__).parent
-MANIFEST = "_compiled.json"  # {module: sha256 of the source it was compiled from}
+MANIFEST = "_compiled.json"  # {module: sha256 of the source (+ .pxd) it was compiled from}
 
 COMPILED = [
     "pure_courses.model.planar",
@@ -45,7 +46,11 @@ def _source(module: str) -> Path:
 
 
 def _digest(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    """The digest the package checks at import (``pure_courses/_speedups.py``, stdlib only)."""
+    spec = importlib.util.spec_from_file_location("_speedups", HERE / "pure_courses/_speedups.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.source_digest(path)
 
 
 class OptionalBuildExt(build_ext):

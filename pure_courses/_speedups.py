@@ -1,7 +1,8 @@
 """Which hot-path modules run compiled, and a guard against stale compiled modules.
 
 The install compiles the modules run at 200 Hz (setup.py's ``COMPILED``) with Cython from the same
-``.py`` sources and records, in ``_compiled.json``, the SHA-256 of each source it compiled. A
+``.py`` sources (plus a typing ``.pxd`` beside some) and records, in ``_compiled.json``, the
+SHA-256 of each source (and its ``.pxd``) it compiled. A
 compiled module is used only while its source is unchanged: after an edit (or a checkout) the
 Python source is imported instead, with one warning naming the modules and how to rebuild
 (``pip install -e .``). ``PURE_COURSES_PURE_PYTHON=1`` runs everything from the sources (for
@@ -20,7 +21,7 @@ import sys
 import warnings
 from pathlib import Path
 
-__all__ = ["ENV_PURE_PYTHON", "compiled_modules", "install_guard", "status"]
+__all__ = ["ENV_PURE_PYTHON", "compiled_modules", "install_guard", "source_digest", "status"]
 
 ENV_PURE_PYTHON = "PURE_COURSES_PURE_PYTHON"
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -57,11 +58,18 @@ def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) ->
             out[name] = "source: not in manifest"
         elif not source.exists():
             out[name] = "compiled"
-        elif hashlib.sha256(source.read_bytes()).hexdigest() != manifest[name]:
+        elif source_digest(source) != manifest[name]:
             out[name] = "source: stale"
         else:
             out[name] = "compiled"
     return out
+
+
+def source_digest(source: Path) -> str:
+    """SHA-256 of a module's source and, if it has one, its typing ``.pxd`` (as setup.py)."""
+    pxd = source.with_suffix(".pxd")
+    data = source.read_bytes() + (pxd.read_bytes() if pxd.exists() else b"")
+    return hashlib.sha256(data).hexdigest()
 
 
 def compiled_modules() -> list[str]:

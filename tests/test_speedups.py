@@ -33,6 +33,15 @@ def test_status_uses_a_compiled_module_only_while_its_source_is_unchanged(tmp_pa
     assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "source: stale"}
 
 
+def test_a_changed_pxd_also_makes_a_compiled_module_stale(tmp_path):
+    pkg = _package(tmp_path)
+    (pkg / "sub" / "mod.pxd").write_text("cdef class A:\n    cdef public double x\n")
+    assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "source: stale"}
+    manifest = {"pkg.sub.mod": _speedups.source_digest(pkg / "sub" / "mod.py")}
+    (pkg / "_compiled.json").write_text(json.dumps(manifest))
+    assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "compiled"}
+
+
 def test_status_without_manifest_or_when_forced_uses_the_sources(tmp_path):
     pkg = _package(tmp_path)
     assert _speedups.status(pkg, force_source=True) == {

@@ -169,8 +169,8 @@ class Sensors:
             self.theta_f, self.theta_dot_f, self.phi_dot_f = x_f[1], x_f[4], x_f[3]
             self.theta_l, self.theta_dot_l, self.phi_dot_l = x_l[1], x_l[4], x_l[3]
             self.psi, self.psi_dot, self.torso_yaw = psi, psi_dot, psi + delta
-        raw_f = self._tes_f(tau_p_f)
-        raw_l = self._tes_l(tau_p_l)
+        raw_f: float = self._tes_f(tau_p_f)
+        raw_l: float = self._tes_l(tau_p_l)
         if not self.tared:
             if t >= 0.5 * self.config.tare_s:  # average once the filter has settled
                 self._tare_n += 1

@@ -52,7 +52,16 @@ class OmniwheelMap:
 
     def to_motors(self, tau_f: float, tau_l: float, tau_z: float) -> tuple[float, float, float]:
         """Motor torques that produce the planar torques (no saturation)."""
-        (a, b, c), (d, e, f), (g, h, i) = self._to_motor
+        a: float
+        b: float
+        c: float
+        d: float
+        e: float
+        f: float
+        g: float
+        h: float
+        i: float
+        (a, b, c), (d, e, f), (g, h, i) = self._to_motor  # C doubles where compiled
         return (
             a * tau_f + b * tau_l + c * tau_z,
             d * tau_f + e * tau_l + f * tau_z,

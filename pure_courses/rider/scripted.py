@@ -412,15 +412,17 @@ class ScriptedPolicy(Policy):
 
     def _twist(self, p: Perception, s: float, speed: float) -> float:
         g = self.gains
-        lag = self.yaw_lag
-        yaw_rate_ff = 0.0
+        lag: float = self.yaw_lag
+        yaw_rate_ff: float = 0.0
+        psi_d: float
         if self.hold_heading:
             psi_d = self.psi0
         else:
-            s_ff = s + lag * speed
+            s_ff: float = s + lag * speed
             psi_d = self.route.heading_at(s_ff)
             yaw_rate_ff = self.route.curvature_at(s_ff) * speed
         # Compare where the heading will be one lag from now with where the path will be.
-        psi_pred = p.psi + g.heading_predict * lag * p.psi_dot
-        twist = yaw_rate_ff / YAW_RATE_PER_TWIST + self.k_psi * _wrap(psi_d - psi_pred)
-        return max(-self.twist_max, min(self.twist_max, twist))
+        psi_pred: float = p.psi + g.heading_predict * lag * p.psi_dot
+        twist: float = yaw_rate_ff / YAW_RATE_PER_TWIST + self.k_psi * _wrap(psi_d - psi_pred)
+        tmax: float = self.twist_max
+        return tmax if twist > tmax else (-tmax if twist < -tmax else twist)

@@ -108,14 +108,21 @@ class TorsoLayer:
         """Desired sagittal lean, frontal lean and twist [rad] (the policy's decision)."""
         self.desired = (lean_f, lean_l, twist)
 
-    def _hip(self, ref, theta, zeta, zeta_dot, lo, hi):
+    def _hip(
+        self, ref: float, theta: float, zeta: float, zeta_dot: float, lo: float, hi: float
+    ) -> tuple[float, float]:
         p = self.params
-        active = p.kp * (ref - zeta) - p.kd * zeta_dot - p.m_g_l * math.sin(theta + zeta)
-        if active > p.tau_max:
-            active = p.tau_max
-        elif active < -p.tau_max:
-            active = -p.tau_max
-        passive = 0.0
+        kp: float = p.kp
+        kd: float = p.kd
+        mgl: float = p.m_g_l
+        tau_max: float = p.tau_max
+        s: float = math.sin(theta + zeta)
+        active: float = kp * (ref - zeta) - kd * zeta_dot - mgl * s
+        if active > tau_max:
+            active = tau_max
+        elif active < -tau_max:
+            active = -tau_max
+        passive: float = 0.0
         if zeta > hi:
             passive = -p.soft_stiffness * (zeta - hi) - p.soft_damping * zeta_dot
         elif zeta < lo:
@@ -134,13 +141,22 @@ class TorsoLayer:
         head = self._head
         buf[head] = self.desired
         head = self._head = (head + 1) % len(buf)
+        # Typed: C doubles where the module is compiled (torso.pxd types the attributes).
+        lean_f: float
+        lean_l: float
+        twist: float
         lean_f, lean_l, twist = buf[head]  # the targets as they were one reaction delay ago
-        step = p.lean_rate_max * self._dt
+        dt: float = self._dt
+        step: float = p.lean_rate_max * dt
+        lo_f: float
+        hi_f: float
+        lo_l: float
+        hi_l: float
         lo_f, hi_f = p.sagittal_range
         lo_l, hi_l = p.frontal_range
         # Lean references: the delayed targets within the ROM, moving at most at the lean rate.
-        target = hi_f if lean_f > hi_f else (lo_f if lean_f < lo_f else lean_f)
-        d = target - self.ref_f
+        target: float = hi_f if lean_f > hi_f else (lo_f if lean_f < lo_f else lean_f)
+        d: float = target - self.ref_f
         self.ref_f += step if d > step else (-step if d < -step else d)
         target = hi_l if lean_l > hi_l else (lo_l if lean_l < lo_l else lean_l)
         d = target - self.ref_l
@@ -152,11 +168,11 @@ class TorsoLayer:
             self.ref_l, x_l[1], x_l[2], x_l[5], lo_l, hi_l
         )
         # Twist: first-order toward the (range-limited) target, rate limited.
-        tmax = p.twist_max
+        tmax: float = p.twist_max
         target = tmax if twist > tmax else (-tmax if twist < -tmax else twist)
-        rate = (target - self.delta) / p.twist_time_constant_s
-        rmax = p.twist_rate_max
+        rate: float = (target - self.delta) / p.twist_time_constant_s
+        rmax: float = p.twist_rate_max
         rate = rmax if rate > rmax else (-rmax if rate < -rmax else rate)
-        self.delta += rate * self._dt
+        self.delta += rate * dt
         self.delta_dot = rate
         return self.tau_R_f, self.tau_R_l
