@@ -136,10 +136,17 @@ def property_chunks(properties: dict[str, dict[str, Any]]) -> list[Chunk]:
     """Recording properties ``{name: {field: value}}`` as chunks: what
     ``send_property(name, rr.AnyValues(**fields))`` logs (one static entity per property under
     ``/__properties``, a component per field named after it), without the conversion of
-    ``AnyValues``."""
+    ``AnyValues``. A property seen before in the process (the same course, rider or scheme) reuses
+    its chunk."""
     return [
-        bindings.ChunkInternal.from_property(
-            name, {rr.ComponentDescriptor(key): pa.array([value]) for key, value in fields.items()}
-        )
+        _property_chunk(name, tuple((k, type(v), v) for k, v in fields.items()))
         for name, fields in properties.items()
     ]
+
+
+@lru_cache(maxsize=8 * CACHE_SIZE)
+def _property_chunk(name: str, fields: tuple[tuple[str, type, Any], ...]) -> Chunk:
+    # The key holds each value's type: True == 1 == 1.0 must not share an Arrow array.
+    return bindings.ChunkInternal.from_property(
+        name, {rr.ComponentDescriptor(key): pa.array([value]) for key, _, value in fields}
+    )

@@ -182,3 +182,19 @@ def test_strips_take_each_range_of_points():
     assert len(strips) == len(ranges)
     for (strip,), (start, end) in zip(strips, ranges, strict=True):
         np.testing.assert_array_equal(np.array(strip), points[start:end])
+
+
+def test_cached_properties_keep_their_types(tmp_path):
+    """A property chunk is reused for the same values; True, 1 and 1.0 are not the same."""
+    from pure_courses.telemetry.properties import read_properties
+
+    values = [True, 1, 1.0]
+    for i, value in enumerate(values):
+        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
+        rec.save(tmp_path / f"p{i}.rrd")
+        send_chunks(property_chunks({"p": {"v": value}}), rec)
+        rec.flush()
+        rec.disconnect()
+    got = [read_properties(tmp_path / f"p{i}.rrd")["p"]["v"] for i in range(len(values))]
+    assert [type(v) for v in got] == [bool, int, float]
+    assert property_chunks({"p": {"v": 2}})[0] is property_chunks({"p": {"v": 2}})[0]
