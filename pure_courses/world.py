@@ -35,7 +35,14 @@ try:  # pymunk's C API (Chipmunk through cffi): the per-step drive without a Pyt
 
     _C_DRIVE = all(
         hasattr(_cp, f)
-        for f in ("cpBodyGetVelocity", "cpBodySetForce", "cpBodyGetPosition", "cpSpaceStep")
+        for f in (
+            "cpBodyGetVelocity",
+            "cpBodySetForce",
+            "cpBodyGetPosition",
+            "cpBodySetVelocity",
+            "cpBodySetPosition",
+            "cpSpaceStep",
+        )
     )
 except ImportError:  # pragma: no cover - a pymunk without its cffi module
     _cp, _C_DRIVE = None, False
@@ -296,10 +303,15 @@ class World:
         self._t_next = t1
         self.events = []
         nxt = self._next_positions
+        c_drive = self._c_drive
         for i, (body, ob) in enumerate(self._projected):
             p0 = self.projected_positions[i]
             p1 = nxt[i] = ob.position(t1)
-            body.velocity = ((p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt)
+            v = ((p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt)
+            if c_drive:
+                _cp.cpBodySetVelocity(body._body, v)  # what the Body.velocity setter calls
+            else:
+                body.velocity = v
         self._v_cmd = (vx, vy)
         self._jx = self._jy = self._nx = self._ny = 0.0
         self._solved = False
@@ -329,7 +341,10 @@ class World:
         # Keep projected obstacles exactly on their paths (no drift from integrating velocity).
         if nxt:
             for i, (body, _) in enumerate(self._projected):
-                body.position = nxt[i]
+                if c_drive:
+                    _cp.cpBodySetPosition(body._body, nxt[i])  # the Body.position setter's call
+                else:
+                    body.position = nxt[i]
             self.projected_positions = tuple(nxt)
         return self.events
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -196,17 +197,19 @@ class ProjectedObstacle:
     motion: str
     phase: float
 
-    @property
+    # Derived once per obstacle (position() runs every world step): cached on the instance,
+    # outside the dataclass fields, so equality, hashing and to_dict() are unaffected.
+    @cached_property
     def track(self) -> Polyline:
         """The polyline actually travelled once: the path, closed for a loop."""
         return geo.closed(self.path) if self.motion == "loop" else self.path
 
-    @property
+    @cached_property
     def path_length_m(self) -> float:
         """Length of :attr:`track`, m (one way for back_and_forth, the perimeter for a loop)."""
         return geo.polyline_length(self.track)
 
-    @property
+    @cached_property
     def period_s(self) -> float:
         """Time of one full cycle, s: ``2 L / v`` back and forth, ``L / v`` round a loop."""
         laps = 2.0 if self.motion == "back_and_forth" else 1.0
@@ -226,8 +229,8 @@ class ProjectedObstacle:
         >>> ob.period_s, ob.position(0.5), ob.position(2.0), ob.position(3.5)
         (4.0, (0.5, 0.0), (2.0, 0.0), (0.5, 0.0))
         """
-        length = self.path_length_m
-        u = ((t / self.period_s + self.phase) % 1.0) * self.period_s * self.speed_mps
+        length, period = self.path_length_m, self.period_s
+        u = ((t / period + self.phase) % 1.0) * period * self.speed_mps
         if self.motion == "back_and_forth" and u > length:
             u = 2.0 * length - u
         return geo.point_along(self.track, u)
