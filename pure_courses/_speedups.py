@@ -17,6 +17,7 @@ import importlib.machinery
 import importlib.util
 import json
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -37,7 +38,8 @@ def _module_name(package_dir: Path, so: Path) -> str:
 def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) -> dict[str, str]:
     """For every compiled module found under ``package_dir``: ``"compiled"`` when it will be
     used, else why its source is used instead (``"source: stale"``, ``"source: not in
-    manifest"``, ``"source: PURE_COURSES_PURE_PYTHON=1"``)."""
+    manifest"``, ``"source: PURE_COURSES_PURE_PYTHON=1"``, ``"source: needs M compiled"`` when
+    its ``.pxd`` cimports a module ``M`` that runs from source)."""
     if force_source is None:
         force_source = os.environ.get(ENV_PURE_PYTHON, "") not in ("", "0")
     suffixes = tuple(importlib.machinery.EXTENSION_SUFFIXES)
@@ -62,7 +64,25 @@ def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) ->
             out[name] = "source: stale"
         else:
             out[name] = "compiled"
+    # A compiled module built against another's C layout (its .pxd cimports it) can run only
+    # with that one compiled too.
+    needs = {name: _cimports(package_dir, name) for name in out}
+    changed = True
+    while changed:
+        changed = False
+        for name, deps in needs.items():
+            bad = [d for d in deps if out.get(d) != "compiled"]
+            if out[name] == "compiled" and bad:
+                out[name] = f"source: needs {bad[0]} compiled"
+                changed = True
     return out
+
+
+def _cimports(package_dir: Path, name: str) -> list[str]:
+    pxd = package_dir.parent.joinpath(*name.split(".")).with_suffix(".pxd")
+    if not pxd.exists():
+        return []
+    return re.findall(r"^from\s+(\S+)\s+cimport\b", pxd.read_text(), flags=re.MULTILINE)
 
 
 def source_digest(source: Path) -> str:

@@ -42,6 +42,22 @@ def test_a_changed_pxd_also_makes_a_compiled_module_stale(tmp_path):
     assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "compiled"}
 
 
+def test_a_module_built_against_a_stale_one_runs_from_source_too(tmp_path):
+    pkg = _package(tmp_path)
+    (pkg / "user.py").write_text("y = 1\n")
+    (pkg / "user.pxd").write_text("from pkg.sub.mod cimport A\n")
+    (pkg / f"user{SUFFIX}").write_bytes(b"")
+    manifest = json.loads((pkg / "_compiled.json").read_text())
+    manifest["pkg.user"] = _speedups.source_digest(pkg / "user.py")
+    (pkg / "_compiled.json").write_text(json.dumps(manifest))
+    assert _speedups.status(pkg, force_source=False)["pkg.user"] == "compiled"
+    (pkg / "sub" / "mod.py").write_text("x = 3\n")
+    assert _speedups.status(pkg, force_source=False) == {
+        "pkg.sub.mod": "source: stale",
+        "pkg.user": "source: needs pkg.sub.mod compiled",
+    }
+
+
 def test_status_without_manifest_or_when_forced_uses_the_sources(tmp_path):
     pkg = _package(tmp_path)
     assert _speedups.status(pkg, force_source=True) == {
