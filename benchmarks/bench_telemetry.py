@@ -4,21 +4,32 @@
 
 Each run is what ``pure-courses run COURSE`` does (scripted nominal rider, HACS3, score keeper
 attached), with and without the .rrd sink, alternated ``--repeat`` times in one process so the
-machine's load hits both alike. Shown: the fastest of the repeats (load from other processes
-only adds time) of wall time and of process CPU time (the SDK's encoder and writer threads
-included), the increase they give, and, for the spread, the median ratio of back-to-back pairs
-("paired"). The sink's fixed cost (opening the recording, the blueprint,
-the static course; closing the file) is part of the run with the sink, and is measured apart too
-("fixed": open and close a recording with no frame); "µs/step" is the rest of the difference per
-simulated step. ``import rerun`` (paid once per process) is reported
-apart. Size: the .rrd per simulated minute. Last, the sink alone: the same run's frames fed to a
-sink without the loop (its own cost, free of what the load and the loop's caches add), as a share
-of the loop's wall time. The files go to a temporary directory.
+machine's load hits both alike. The timed region of a recorded run is ``attach_rerun`` (opening
+the recording) through ``sim.run()`` returning (the file closed, footer written, complete).
+
+Table 1, per course: the fastest of the repeats (load from other processes only adds time) of
+wall time and of process CPU time (the SDK's encoder and writer threads included), the increase
+they give, and, for the spread, the median ratio of back-to-back pairs ("paired"). "main" is the
+extra CPU of the interpreter's thread (the sink's Python and the SDK calls it waits in), "SDK" the
+CPU of the SDK's own threads (batcher, forwarder, file writer: encoding, compression, footer;
+median of the recorded runs) — on a machine whose second core is free these overlap the loop,
+on a loaded one they add to it. Size: the .rrd per simulated minute.
+
+Table 2, the fixed cost: opening and closing a recording with no frame (blueprint, static
+course, properties, score card, file footer), wall and process CPU, the fastest of the repeats;
+"cold" is the first recording of a course in a process (the blueprint and static course are built
+then, see ``pure_courses.telemetry.prebuilt``), "warm" every later one. ``import rerun`` (once per
+process) is reported apart.
+
+Table 3, the sink alone: the same run's frames fed to a sink without the loop (its own cost, free
+of what the load and the loop's caches add): open, per frame, close, process CPU, as a share of
+the loop's CPU. The files go to a temporary directory.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import tempfile
 import time
@@ -31,31 +42,50 @@ from pure_courses.runner import build_simulation
 from pure_courses.scoring import ScoreKeeper
 
 
-def one_run(course, rrd: Path | None) -> tuple[float, float, float, int]:
-    """(wall [s], cpu [s], simulated [s], steps) of one scored run, recorded to ``rrd`` if given."""
+def _simulation(course):
     sim = build_simulation(course, nominal_profile(), "hacs3", None, 0, "scripted")
     sim.add_observer(ScoreKeeper.for_simulation(sim))
-    t0, c0 = time.perf_counter(), time.process_time()
+    return sim
+
+
+def one_run(course, rrd: Path | None) -> tuple[float, float, float, float, int]:
+    """(wall [s], process cpu [s], main-thread cpu [s], simulated [s], steps) of one scored run,
+    recorded to ``rrd`` if given."""
+    sim = _simulation(course)
+    t0, c0, m0 = time.perf_counter(), time.process_time(), time.thread_time()
     if rrd is not None:
         from pure_courses.telemetry import attach_rerun
 
         attach_rerun(sim, str(rrd))
     result = sim.run()
-    return time.perf_counter() - t0, time.process_time() - c0, result.t, result.steps
+    wall, cpu, main = time.perf_counter() - t0, time.process_time() - c0, time.thread_time() - m0
+    return wall, cpu, main, result.t, result.steps
 
 
-def fixed_cost(course, rrd: Path, repeat: int) -> float:
-    """Wall time [s] to open and close a recording with no frame (blueprint, static course,
-    properties, file footer): the fastest of ``repeat``."""
+def _clear_caches() -> None:
+    from pure_courses.telemetry import prebuilt, rerun
+
+    prebuilt.prebuilt_blueprint.cache_clear()
+    prebuilt._property_chunk.cache_clear()
+    rerun.course_chunks.cache_clear()
+
+
+def fixed_cost(course, rrd: Path, repeat: int) -> tuple[float, float, float, float]:
+    """(cold wall, cold cpu, warm wall, warm cpu) [s] to open and close a recording with no
+    frame; warm: the fastest of ``repeat``."""
     from pure_courses.telemetry.rerun import RerunSink
 
-    sim = build_simulation(course, nominal_profile(), "hacs3", None, 0, "scripted")
-    samples = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
+    sim = _simulation(course)
+
+    def once() -> tuple[float, float]:
+        t0, c0 = time.perf_counter(), time.process_time()
         RerunSink(sim, str(rrd)).close()
-        samples.append(time.perf_counter() - t0)
-    return min(samples)
+        return time.perf_counter() - t0, time.process_time() - c0
+
+    _clear_caches()
+    cold = once()
+    warm = [once() for _ in range(repeat)]
+    return (*cold, min(w for w, _ in warm), min(c for _, c in warm))
 
 
 class _Frames:
@@ -73,7 +103,7 @@ def sink_alone(course, rrd: Path, repeat: int) -> tuple[float, float, float, int
     (open, frames, close, number of frames), the fastest of ``repeat``."""
     from pure_courses.telemetry.rerun import RerunSink
 
-    sim = build_simulation(course, nominal_profile(), "hacs3", None, 0, "scripted")
+    sim = _simulation(course)
     log = _Frames()
     sim.add_observer(log)
     sim.run()
@@ -90,6 +120,10 @@ def sink_alone(course, rrd: Path, repeat: int) -> tuple[float, float, float, int
     return (*(min(s[i] for s in samples) for i in range(3)), len(log.frames))
 
 
+def _pct(on: float, off: float) -> str:
+    return f"{100 * (on / off - 1):+.0f}%"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -99,22 +133,22 @@ def main() -> None:
     )
     ap.add_argument("--repeat", type=int, default=11)
     args = ap.parse_args()
+    load0 = os.getloadavg()
     t0 = time.perf_counter()
     import rerun  # noqa: F401  (what the first --rerun of a process pays)
 
     print(f"import rerun: {time.perf_counter() - t0:.3f} s (once per process)\n")
     print(
-        f"{'course':14s} {'sim s':>6s} {'wall off':>9s} {'wall on':>8s} {'wall +':>7s} "
-        f"{'paired':>8s} "
-        f"{'cpu off':>8s} {'cpu on':>7s} {'cpu +':>6s} {'MB':>6s} {'MB/sim min':>10s} "
-        f"{'fixed ms':>8s} {'µs/step':>7s}"
+        f"{'course':14s} {'sim s':>6s} {'wall off':>8s} {'wall on':>8s} {'wall +':>6s} "
+        f"{'paired':>6s} {'cpu off':>8s} {'cpu on':>7s} {'cpu +':>6s} {'main +':>7s} "
+        f"{'SDK':>6s} {'MB':>5s} {'MB/sim min':>10s}"
     )
-    alone = []
+    fixed, alone = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.courses:
             course = load_course(courses_dir() / f"{name}.yaml")
             rrd = Path(tmp) / f"{name}.rrd"
-            one_run(course, None)  # warm caches (designs, imports)
+            one_run(course, None)  # warm caches (designs, imports, the prebuilt chunks)
             one_run(course, rrd)
             off, on = [], []
             for _ in range(args.repeat):
@@ -124,18 +158,29 @@ def main() -> None:
             # best estimate of a run's own cost (the paired ratio shows the spread).
             w0, w1 = (min(r[0] for r in runs) for runs in (off, on))
             c0, c1 = (min(r[1] for r in runs) for runs in (off, on))
+            m0, m1 = (min(r[2] for r in runs) for runs in (off, on))
+            sdk = statistics.median(r[1] - r[2] for r in on)
             paired = statistics.median(b[0] / a[0] for a, b in zip(off, on, strict=True))
-            sim_s, steps = on[-1][2], on[-1][3]
+            sim_s = on[-1][3]
             size = rrd.stat().st_size / 1e6
-            fixed = fixed_cost(course, Path(tmp) / "empty.rrd", args.repeat)
-            per_step = (w1 - w0 - fixed) / steps
             print(
-                f"{name:14s} {sim_s:6.2f} {w0:9.3f} {w1:8.3f} {100 * (w1 / w0 - 1):6.1f}% "
-                f"{100 * (paired - 1):7.1f}% {c0:8.3f} {c1:7.3f} {100 * (c1 / c0 - 1):5.1f}% "
-                f"{size:6.2f} "
-                f"{size / (sim_s / 60.0):10.2f} {1e3 * fixed:8.1f} {1e6 * per_step:7.1f}"
+                f"{name:14s} {sim_s:6.2f} {1e3 * w0:6.1f}ms {1e3 * w1:6.1f}ms {_pct(w1, w0):>6s} "
+                f"{100 * (paired - 1):+5.0f}% {1e3 * c0:6.1f}ms {1e3 * c1:5.1f}ms "
+                f"{_pct(c1, c0):>6s} {1e3 * (m1 - m0):5.1f}ms {1e3 * sdk:4.1f}ms "
+                f"{size:5.2f} {size / (sim_s / 60.0):10.2f}"
             )
-            alone.append((name, w0, sink_alone(course, Path(tmp) / "alone.rrd", args.repeat)))
+            fixed.append((name, w0, c0, fixed_cost(course, Path(tmp) / "empty.rrd", args.repeat)))
+            alone.append((name, c0, sink_alone(course, Path(tmp) / "alone.rrd", args.repeat)))
+    print("\nfixed cost: open and close a recording with no frame (fastest of the repeats)")
+    print(
+        f"{'course':14s} {'cold wall':>9s} {'cold cpu':>9s} {'warm wall':>9s} {'warm cpu':>9s} "
+        f"{'wall/loop':>9s} {'cpu/loop':>9s}"
+    )
+    for name, w0, c0, (cw, cc, ww, wc) in fixed:
+        print(
+            f"{name:14s} {1e3 * cw:7.1f}ms {1e3 * cc:7.1f}ms {1e3 * ww:7.1f}ms {1e3 * wc:7.1f}ms "
+            f"{100 * ww / w0:8.0f}% {100 * wc / c0:8.0f}%"
+        )
     print("\nthe sink alone on a run's recorded frames (process CPU, fastest of the repeats):")
     print(f"{'course':14s} {'open ms':>8s} {'µs/frame':>9s} {'close ms':>9s} {'total/loop':>10s}")
     for name, loop_s, (c_open, c_frames, c_close, n) in alone:
@@ -144,6 +189,11 @@ def main() -> None:
             f"{name:14s} {1e3 * c_open:8.1f} {1e6 * c_frames / n:9.1f} {1e3 * c_close:9.1f} "
             f"{100 * total / loop_s:9.1f}%"
         )
+    load1 = os.getloadavg()
+    print(
+        f"\nload average (1, 5, 15 min) at the start {load0[0]:.2f} {load0[1]:.2f} {load0[2]:.2f}, "
+        f"at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f} ({os.cpu_count()} CPUs)"
+    )
 
 
 if __name__ == "__main__":

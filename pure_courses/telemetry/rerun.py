@@ -490,7 +490,7 @@ class RerunSink:
 
 
 def _strips(
-    log: Capture,
+    log: Capture | rr.RecordingStream,
     part: str,
     lines: Sequence[Any],
     color: RGB,
@@ -511,7 +511,7 @@ def _strips(
         )
 
 
-def _hallways_and_obstacles(log: Capture, course: Course) -> None:
+def _hallways_and_obstacles(log: Capture | rr.RecordingStream, course: Course) -> None:
     def edge_color(edges: str) -> RGB:
         return DARK if edges == "wall" else TAPE_YELLOW
 
@@ -542,8 +542,14 @@ def _hallways_and_obstacles(log: Capture, course: Course) -> None:
         )
 
 
-def _log_course(log: Capture, course: Course, footprint_radius: float, sens_keys: tuple) -> None:
-    """Everything static a recording of ``course`` begins with, logged to ``log``."""
+def _log_course(
+    log: Capture | rr.RecordingStream,
+    course: Course,
+    footprint_radius: float,
+    sens_keys: tuple[str, ...],
+) -> None:
+    """Everything static a recording of ``course`` begins with, logged (``log.log``) to a
+    :class:`~pure_courses.telemetry.prebuilt.Capture` or a recording stream."""
     log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     (x0, y0), (x1, y1) = course.arena.min, course.arena.max
     _strips(log, "arena", [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], GREY, 0.005)
