@@ -4,3 +4,7 @@ cdef class BalancePlane:
     cdef public bint _pi_on
     cdef public double _a_th, _a_thd, _b, _dt, _ki, _kp, _limit
     cdef public double e, integral, k3_hat, phi_dot_c, tau, tau_e, tau_r
+
+    cpdef double update(
+        self, double theta, double theta_dot, double phi_dot, double tau_tilde, bint saturated=*
+    )

@@ -10,3 +10,4 @@ cdef class Sensors:
     cdef public Biquad _tes_f, _tes_l
     cdef public double phi_dot_f, phi_dot_l, psi, psi_dot, tare_f, tare_l, tau_p_f, tau_p_l
     cdef public double theta_dot_f, theta_dot_l, theta_f, theta_l, torso_yaw
+

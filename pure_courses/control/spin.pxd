@@ -2,3 +2,5 @@
 cdef class SpinControl:
     cdef public object design
     cdef public double nu_z, tau_z
+
+    cpdef double update(self, double torso_yaw, double psi, double psi_dot)

@@ -90,8 +90,9 @@ def point_along(points: Sequence[Point], s: float) -> Point:
     """The point at arc length ``s`` (m) along a polyline, clamped to its ends."""
     if s <= 0.0:
         return points[0]
-    for a, b in polyline_segments(points):
-        seg = distance(a, b)
+    for i in range(len(points) - 1):  # runs every world step for each projected obstacle
+        a, b = points[i], points[i + 1]
+        seg = math.hypot(b[0] - a[0], b[1] - a[1])
         if s <= seg:
             f = s / seg
             return (a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1]))
