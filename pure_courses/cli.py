@@ -155,6 +155,20 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USER_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
+def _version() -> str:
+    from pure_courses import __version__, _speedups
+
+    status = _speedups.status()
+    compiled = sum(how == "compiled" for how in status.values())
+    if compiled and compiled == len(status):
+        hot = f"{compiled} compiled modules"
+    elif compiled:
+        hot = f"{compiled} of {len(status)} modules compiled, the others run from source"
+    else:
+        hot = "pure Python"
+    return f"pure-courses {__version__} (hot path: {hot})"
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``pure-courses`` argument parser with every subcommand registered."""
     parser = _Parser(
@@ -163,6 +177,12 @@ def build_parser() -> argparse.ArgumentParser:
         "control schemes, scoring.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--version",
+        action="version",
+        version=_version(),
+        help="show the version and whether the hot path runs compiled, then exit",
     )
     sub = parser.add_subparsers(title="commands", metavar="COMMAND", parser_class=_Parser)
     for add in _SUBCOMMANDS:

@@ -130,3 +130,16 @@ def test_compiled_and_source_runs_give_identical_frames(course):
     # Bit for bit the same run: every frame, the end, the place.
     assert compiled == {**source, "file": compiled["file"], "compiled": compiled["compiled"]}
     assert compiled["reason"] in ("goal", "stopped")
+
+
+def test_version_says_how_the_hot_path_runs(capsys, monkeypatch):
+    from pure_courses.cli import main
+
+    monkeypatch.setenv(_speedups.ENV_PURE_PYTHON, "1")
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    out = capsys.readouterr().out
+    assert out.startswith("pure-courses ")
+    # Forced to the sources: nothing counts as compiled, whatever this install built.
+    assert out.rstrip().endswith("(hot path: pure Python)")
