@@ -136,9 +136,7 @@ def test_version_says_how_the_hot_path_runs(capsys, monkeypatch):
     from pure_courses.cli import main
 
     monkeypatch.setenv(_speedups.ENV_PURE_PYTHON, "1")
-    with pytest.raises(SystemExit) as exc:
-        main(["--version"])
-    assert exc.value.code == 0
+    assert main(["--version"]) == 0
     out = capsys.readouterr().out
     assert out.startswith("pure-courses ")
     # Forced to the sources: nothing counts as compiled, whatever this install built.
