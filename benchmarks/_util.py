@@ -20,3 +20,13 @@ def median_time(fn: Callable[[], object], repeat: int = 7, number: int = 1000) -
 
 def fmt_us(seconds: float) -> str:
     return f"{seconds * 1e6:8.2f} µs"
+
+
+def hot_path() -> str:
+    """One line saying whether this process runs the compiled hot path or the sources."""
+    from pure_courses._speedups import compiled_modules
+
+    n = len(compiled_modules())
+    if n:
+        return f"hot path: {n} compiled modules"
+    return "hot path: pure Python (nothing compiled, or PURE_COURSES_PURE_PYTHON=1)"

@@ -11,7 +11,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _util import fmt_us, median_time
+from _util import fmt_us, hot_path, median_time
 
 from pure_courses.closed_loop import ClosedLoop, LoopConfig
 from pure_courses.control import SensorConfig, SensorNoise
@@ -20,6 +20,7 @@ from pure_courses.rider import load_profile
 
 def main() -> None:
     prof = load_profile("nominal")
+    print(hot_path())
     print("closed-loop control period (5 ms), median of 7 batches of 2000 periods")
     for label, cfg in (
         ("default (midpoint x1)", LoopConfig()),

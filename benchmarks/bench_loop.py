@@ -14,9 +14,13 @@ from __future__ import annotations
 import argparse
 import math
 import statistics
+import sys
 import time
+from pathlib import Path
 
-from pure_courses._speedups import compiled_modules
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _util import hot_path
+
 from pure_courses.course import list_courses, load_course
 from pure_courses.rider import nominal_profile
 from pure_courses.rider.timeline import TimelinePolicy
@@ -59,12 +63,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--max-seconds", type=float, default=None)
     args = ap.parse_args()
-    compiled = compiled_modules()
-    print(
-        f"hot path: {len(compiled)} compiled modules"
-        if compiled
-        else "hot path: pure Python (nothing compiled, or PURE_COURSES_PURE_PYTHON=1)"
-    )
+    print(hot_path())
     print(
         f"{'course':18s} {'end':8s} {'sim s':>6s} {'loop RTF':>9s} {'pymunk RTF':>11s} {'ratio':>6s}"
     )

@@ -16,7 +16,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "model"))
 
-from _util import fmt_us, median_time
+from _util import fmt_us, hot_path, median_time
 
 from pure_courses.model import PlanarModel, nominal_params
 
@@ -27,6 +27,7 @@ def main() -> None:
     model = PlanarModel(nominal_params())
     x = (0.1, 0.02, 0.1, 5.0, 0.1, -0.2)
     q, dq, u = np.array(x[:3]), np.array(x[3:]), np.array([3.0, -2.0])
+    print(hot_path())
     print("physics core, median of 7 batches")
     t_f = median_time(
         lambda: model.accel_f(0.02, 0.1, 5.0, 0.1, -0.2, 3.0, -2.0, 0.0), number=20000
