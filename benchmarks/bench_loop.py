@@ -4,7 +4,8 @@
 
 For each shipped course: the full loop (policy, closed loop, world) with observers off, run to its
 end condition (or ``--max-seconds`` of simulated time), and the floor — the same World stepped
-alone for the same number of steps with the device moving along the route. Medians of --repeat.
+alone for the same number of steps with the device moving along the route. Medians of --repeat,
+after one untimed warm-up run.
 Run it with ``PURE_COURSES_PURE_PYTHON=1`` to measure the Python sources instead of the compiled
 hot path (the first line says which ran).
 """
@@ -68,8 +69,10 @@ def main() -> None:
         f"{'course':18s} {'end':8s} {'sim s':>6s} {'loop RTF':>9s} {'pymunk RTF':>11s} {'ratio':>6s}"
     )
     loops, floors = [], []
-    for path in list_courses():
+    for i, path in enumerate(list_courses()):
         course = load_course(path)
+        if i == 0:  # warm up (first-use costs of the process) before the first timed run
+            bench(course, args.policy, 2.0)
         runs = [bench(course, args.policy, args.max_seconds) for _ in range(args.repeat)]
         result = runs[0][0]
         rtf = statistics.median(r[1] for r in runs)
