@@ -14,7 +14,9 @@ from __future__ import annotations
 import importlib.util
 import json
 import os
+import shutil
 import sys
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 
 from setuptools import Extension, setup
@@ -73,6 +75,16 @@ class OptionalBuildExt(build_ext):
                 built[ext.name] = _digest(_source(ext.name))
         out = Path(self.get_ext_fullpath(COMPILED[-1])).parent / MANIFEST
         out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
+
+    def copy_file(self, infile, outfile, *args, **kwargs):
+        """Put a compiled module in place by rename, never by rewriting it: a process that has
+        the old one loaded keeps its copy (rewriting a loaded shared object can crash it)."""
+        if not str(outfile).endswith(tuple(EXTENSION_SUFFIXES)):
+            return super().copy_file(infile, outfile, *args, **kwargs)
+        tmp = f"{outfile}.tmp{os.getpid()}"
+        shutil.copyfile(infile, tmp)
+        os.replace(tmp, outfile)
+        return outfile, 1
 
     def build_extension(self, ext) -> None:
         try:
