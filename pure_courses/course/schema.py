@@ -599,8 +599,8 @@ class _DuplicateKeyError(yaml.constructor.ConstructorError):
     """A mapping repeats a key."""
 
 
-class _Loader(yaml.SafeLoader):
-    """Safe YAML loader that refuses duplicate keys (PyYAML silently keeps the last one)."""
+class _RefuseDuplicates:
+    """Mixin for a safe YAML loader: refuse duplicate keys (PyYAML silently keeps the last)."""
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen: dict[Any, int] = {}
@@ -620,6 +620,16 @@ class _Loader(yaml.SafeLoader):
                     key_node.start_mark,
                 )
         return super().construct_mapping(node, deep=deep)
+
+
+class _Loader(_RefuseDuplicates, yaml.SafeLoader):
+    """The pure-Python loader: its error messages are the ones reported."""
+
+
+# libyaml's parser (in PyYAML's wheels) is ~10x faster; the constructor and resolver are the
+# same Python classes, so the data are identical. On any error the pure loader parses again, so
+# messages do not depend on which parser is installed.
+_FastLoader = type("_FastLoader", (_RefuseDuplicates, getattr(yaml, "CSafeLoader", _Loader)), {})
 
 
 def _yaml_error(source: str, err: yaml.YAMLError) -> ConfigError:
@@ -657,7 +667,7 @@ def _key_lines(text: str) -> dict[str, int]:
                 walk(item, sub, depth + 1)
 
     try:
-        root = yaml.compose(text, Loader=_Loader)
+        root = yaml.compose(text, Loader=_FastLoader)
     except yaml.YAMLError:
         return lines
     if root is not None:
@@ -724,7 +734,11 @@ def parse_course(data: dict[str, Any], source: str = "<string>", text: str = "")
 def load_yaml(text: str, source: str) -> Any:
     """Load YAML text with the duplicate-refusing safe loader; syntax errors → ConfigError."""
     try:
-        return yaml.load(text, Loader=_Loader)  # a SafeLoader subclass
+        return yaml.load(text, Loader=_FastLoader)
+    except yaml.YAMLError:
+        pass
+    try:
+        return yaml.load(text, Loader=_Loader)  # the same fault, in the pure parser's words
     except yaml.YAMLError as err:
         raise _yaml_error(source, err) from None
 

@@ -403,7 +403,18 @@ def _not_found_message(path: Path) -> str:
     return "file not found"
 
 
+_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser, ~10x faster
+
+
 def _load_yaml(text: str, source: str) -> Any:
+    try:
+        root = yaml.compose(text, Loader=_FAST_LOADER)
+    except yaml.YAMLError:
+        root = None  # the pure parser below reports the fault in its own words
+    else:
+        if root is not None:
+            _refuse_duplicate_keys(root, "", source)
+        return yaml.load(text, Loader=_FAST_LOADER)
     try:
         root = yaml.compose(text, Loader=yaml.SafeLoader)
         if root is not None:

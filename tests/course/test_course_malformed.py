@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from pure_courses.course import course_json_schema
+from pure_courses.paths import courses_dir
 
 MALFORMED = Path(__file__).parent / "malformed"
 
@@ -158,3 +159,12 @@ def test_faults_beyond_the_schema_are_schema_valid(stem: str) -> None:
     """Zero lengths and geometry need the parser: the schema alone lets these through."""
     data = yaml.safe_load((MALFORMED / f"{stem}.yaml").read_text())
     jsonschema.Draft202012Validator(course_json_schema()).validate(data)
+
+
+@pytest.mark.parametrize("path", sorted(courses_dir().glob("*.yaml")), ids=lambda p: p.stem)
+def test_fast_yaml_parser_reads_every_course_as_the_pure_one(path):
+    from pure_courses.course import schema
+
+    text = path.read_text()
+    assert schema._FastLoader is not schema._Loader  # libyaml is in PyYAML's wheels
+    assert yaml.load(text, Loader=schema._FastLoader) == yaml.load(text, Loader=schema._Loader)
