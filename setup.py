@@ -40,6 +40,7 @@ COMPILED = [
     "pure_courses.closed_loop",
     "pure_courses.world",
     "pure_courses.sim",
+    "pure_courses.scoring",
 ]
 
 
@@ -73,7 +74,8 @@ class OptionalBuildExt(build_ext):
         for ext in self.extensions:
             if Path(self.get_ext_fullpath(ext.name)).exists():
                 built[ext.name] = _digest(_source(ext.name))
-        out = Path(self.get_ext_fullpath(COMPILED[-1])).parent / MANIFEST
+        name = COMPILED[0]  # the package directory is the module's ancestor by its depth
+        out = Path(self.get_ext_fullpath(name)).parents[name.count(".") - 1] / MANIFEST
         out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
 
     def copy_file(self, infile, outfile, *args, **kwargs):

@@ -25,6 +25,7 @@ __all__ = ["build_parser", "main"]
 
 EXIT_OK = 0
 EXIT_USER_ERROR = 2
+EXIT_INTERRUPTED = 130  # as a shell reports a SIGINT
 
 
 _EPILOG = """\
@@ -36,7 +37,7 @@ examples:
   pure-courses schema > course.schema.json    JSON Schema of the course format (for editors)
 
 The course format is documented in courses/README.md. Exit codes: 0 success, 2 a user error
-(bad file, bad argument).
+(bad file, bad argument), 130 interrupted (Ctrl-C).
 """
 
 
@@ -217,6 +218,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into `head` and the like
         sys.stderr.close()
         return EXIT_OK
+    except KeyboardInterrupt:  # Ctrl-C outside a command's own handling (e.g. while plotting)
+        print(
+            "pure-courses: interrupted (what a command had written, e.g. batch rows, is kept)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -118,13 +118,24 @@ class ScoreCard:
 
 def _closest_on_route(route, x: float, y: float) -> tuple[float, float]:
     """(arc length along the route of the closest point [m], distance to it [m])."""
-    best_d2, best_s, s0 = math.inf, 0.0, 0.0
+    # Typed: C doubles where the module is compiled.
+    best_d2: float = math.inf
+    best_s: float = 0.0
+    s0: float = 0.0
+    ax: float
+    ay: float
+    bx: float
+    by: float
     for (ax, ay), (bx, by) in itertools.pairwise(route):
-        dx, dy = bx - ax, by - ay
-        seg2 = dx * dx + dy * dy
-        u = 0.0 if seg2 == 0.0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / seg2))
-        px, py = ax + u * dx, ay + u * dy
-        d2 = (x - px) ** 2 + (y - py) ** 2
+        dx: float = bx - ax
+        dy: float = by - ay
+        seg2: float = dx * dx + dy * dy
+        u: float = (
+            0.0 if seg2 == 0.0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / seg2))
+        )
+        px: float = ax + u * dx
+        py: float = ay + u * dy
+        d2: float = (x - px) ** 2 + (y - py) ** 2
         if d2 < best_d2:
             best_d2, best_s = d2, s0 + u * math.sqrt(seg2)
         s0 += math.sqrt(seg2)
@@ -216,21 +227,33 @@ class ScoreKeeper:
         # Per-frame work is kept to comparisons and a few multiplications: this runs 200 times
         # per simulated second in every batch run.
         self.n += 1
-        x, y = f.x, f.y
+        # Typed: C doubles where the module is compiled.
+        x: float = f.x
+        y: float = f.y
+        t: float = f.t
         prev = self.prev
         tau = f.tau
+        tau_f: float = tau[0]
+        tau_l: float = tau[1]
         if prev is not None:
+            t0: float
+            x0: float
+            y0: float
+            tf0: float
+            tl0: float
             t0, x0, y0, tf0, tl0 = prev
-            dx, dy = x - x0, y - y0
+            dx: float = x - x0
+            dy: float = y - y0
             self.path += math.sqrt(dx * dx + dy * dy)
-            dt = f.t - t0
+            dt: float = t - t0
             if dt > 0:
-                rf, rl = (tau[0] - tf0) / dt, (tau[1] - tl0) / dt
+                rf: float = (tau_f - tf0) / dt
+                rl: float = (tau_l - tl0) / dt
                 self.dtau2_sum += rf * rf + rl * rl
                 self.n_dtau += 1
-        self.prev = (f.t, x, y, tau[0], tau[1])
-        self.t = f.t
-        speed = f.speed
+        self.prev = (t, x, y, tau_f, tau_l)
+        self.t = t
+        speed: float = f.speed
         self.speed_sum += speed
         if speed > self.max_speed:
             self.max_speed = speed

@@ -115,3 +115,15 @@ def test_module_and_console_script_run() -> None:
         pytest.skip("console script not installed next to the interpreter")
     proc = subprocess.run([str(script), "list"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and "braking" in proc.stdout
+
+
+def test_ctrl_c_outside_a_commands_own_handling_is_one_line_and_exit_130(capsys, monkeypatch):
+    import pure_courses.cli as cli_module
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_module, "_run_list", interrupted)
+    assert cli_module.main(["list"]) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err

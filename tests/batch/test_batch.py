@@ -69,6 +69,9 @@ def test_jobs_1_and_2_give_identical_rows(batch_dir):
 
 
 def test_interrupt_then_resume_equals_uninterrupted(batch_dir):
+    # 72 runs: long enough that the interrupt lands in the middle even on a fast machine.
+    spec = batch_dir / "spec.yaml"
+    spec.write_text(spec.read_text().replace("seeds: 1", "seeds: 6"))
     cli("batch", "spec.yaml", "--jobs", "1", "--out", "full", "--no-progress", cwd=batch_dir)
     env = dict(os.environ)
     proc = subprocess.Popen(
@@ -85,7 +88,7 @@ def test_interrupt_then_resume_equals_uninterrupted(batch_dir):
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     partial = rows(batch_dir / "part")
-    assert 3 <= len(partial) < 12, "interrupt came too late to test resuming"
+    assert 3 <= len(partial) < 72, "interrupt came too late to test resuming"
     cli(
         "batch",
         "spec.yaml",
