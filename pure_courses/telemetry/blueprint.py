@@ -6,14 +6,17 @@ Layout (left: where the device is and what happened; right: how it got there)::
     |                           | Speed and command speed [m/s]           |
     |  Map (top-down 3-D view   +-----------------------------------------+
     |  of the floor, z up)      | tabs: Sagittal | Frontal | Yaw |        |
-    |                           |       Drivetrain | Sensitivities |      |
-    +---------------------------+       Score card                        |
+    |                           |       Drivetrain | Contact |            |
+    +---------------------------+       Sensitivities | Score card        |
     |  Event log                |                                         |
     +---------------------------+-----------------------------------------+
 
-Each plane tab holds the tilt θ, lean ζ and lean target [deg] over the interaction moment τ_p,
-hip torque τ_R and drivetrain torque τ [N m]; *Drivetrain* the three motor torques against the
-motor limit, the wall force and the clearance. Entity paths are those of
+Each plane tab plots the tilt θ, lean ζ and lean target [deg] with the interaction moment τ_p,
+hip torque τ_R and drivetrain torque τ [N m] (one entity, its series named with their units: a
+click on a legend entry hides it); *Yaw* the twist, twist target and heading [deg], the yaw rate
+and the spin torque; *Drivetrain* the three motor torques against the motor limit; *Contact* the
+wall force and the clearance. Lean on purpose: every view and container is a chunk or two of
+every recording (10 views, 4 containers). Entity paths are those of
 :mod:`pure_courses.telemetry.entities`.
 """
 
@@ -27,7 +30,6 @@ from pure_courses.telemetry import entities as E
 __all__ = ["EYE_HEIGHT_PER_EXTENT", "make_blueprint"]
 
 EYE_HEIGHT_PER_EXTENT = 1.25  # camera height over the arena's larger side (top-down view)
-GRID_SPACING_M = 1.0  # [m] floor grid
 
 
 def _plot(origin: str, name: str) -> rrb.TimeSeriesView:
@@ -48,40 +50,18 @@ def _map_view(course: Course) -> rrb.Spatial3DView:
         origin=f"/{E.MAP}",
         name=f"Map — {course.name}",
         eye_controls=eye,
-        line_grid=rrb.LineGrid3D(visible=True, spacing=GRID_SPACING_M),
-    )
-
-
-def _plane_tab(plane: str) -> rrb.Vertical:
-    return rrb.Vertical(
-        _plot(f"plots/{plane}/angles_deg", f"{plane}: tilt θ, lean ζ, lean target [deg]"),
-        _plot(
-            f"plots/{plane}/moments_nm", f"{plane}: interaction τ_p, hip τ_R, drivetrain τ [N m]"
-        ),
-        name=plane.capitalize(),
     )
 
 
 def make_blueprint(course: Course) -> rrb.Blueprint:
     """The default blueprint for a run on ``course`` (the map framed on its arena)."""
     tabs = rrb.Tabs(
-        _plane_tab("sagittal"),
-        _plane_tab("frontal"),
-        rrb.Vertical(
-            _plot("plots/yaw/twist_deg", "twist and twist target [deg]"),
-            _plot("plots/yaw/heading_deg", "heading ψ [deg]"),
-            _plot("plots/yaw/rate_deg_s", "yaw rate [deg/s]"),
-            _plot("plots/yaw/torque_nm", "spin torque τ_z [N m]"),
-            name="Yaw",
-        ),
-        rrb.Vertical(
-            _plot("plots/drivetrain", "motor torques and limit [N m]"),
-            _plot("plots/contact/wall_force_n", "wall force (body frame) [N]"),
-            _plot("plots/contact/clearance_m", "clearance to walls and tape [m]"),
-            name="Drivetrain",
-        ),
-        _plot(E.SENSITIVITIES, "Sensitivities"),
-        rrb.TextDocumentView(origin=f"/{E.SCORE_CARD}", name="Score card"),
+        *(_plot(f"{E.PLOTS}/{p}", f"{p}: tilt, lean, moments") for p in E.PLANES),
+        _plot(E.YAW, "yaw: twist, heading, rate, spin torque"),
+        _plot(E.DRIVETRAIN, "motor torques and limit [N m]"),
+        _plot("plots/contact", "wall force (body frame) [N], clearance [m]"),
+        _plot(E.SENSITIVITIES, "sensitivities"),
+        rrb.TextDocumentView(origin=f"/{E.SCORE_CARD}", name="score card"),
     )
     logs = rrb.TextLogView(origin="/log", name="Events (infractions: WARN, falls: ERROR)")
     layout = rrb.Horizontal(

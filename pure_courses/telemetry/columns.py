@@ -36,6 +36,7 @@ __all__ = [
     "ELLIPSOID_COLORS",
     "FIELDS",
     "LEVEL",
+    "MOTORS",
     "POINT_COLORS",
     "POINT_LABELS",
     "POINT_POSITIONS",
@@ -104,63 +105,74 @@ def rows_array(rows: Sequence[bytes]) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Series:
-    """A plotted entity: fields of :data:`FIELDS`, one scalar instance each, times ``scale``."""
+    """A plotted entity: fields of :data:`FIELDS`, one scalar instance each, times its scale
+    (``scales``: one per field, or one for all)."""
 
     path: str
     fields: tuple[str, ...]
     names: tuple[str, ...]
     colors: tuple[RGB, ...]
-    scale: float = 1.0
+    scales: tuple[float, ...] = (1.0,)
 
     @property
     def index(self) -> list[int]:
         """Columns of the fields in a chunk's array."""
         return [COLUMN[f] for f in self.fields]
 
+    @property
+    def scale(self) -> np.ndarray:
+        """The factor of each field (display units)."""
+        return np.broadcast_to(np.asarray(self.scales, dtype=np.float64), (len(self.fields),))
 
-def _plane_series(plane: str, s: str) -> list[Series]:
-    return [
-        Series(
-            f"plots/{plane}/angles_deg",
-            (f"theta_{s}", f"zeta_{s}", f"lean_target_{s}"),
-            ("tilt θ", "lean ζ", "lean target"),
-            (BLUE, ORANGE, GREY),
-            DEG,
+
+def _plane_series(plane: str, s: str) -> Series:
+    return Series(
+        f"plots/{plane}",
+        (f"theta_{s}", f"zeta_{s}", f"lean_target_{s}", f"tau_p_{s}", f"tau_R_{s}", f"tau_{s}"),
+        (
+            "tilt θ [deg]",
+            "lean ζ [deg]",
+            "lean target [deg]",
+            "interaction τ_p [N m]",
+            "hip τ_R [N m]",
+            "drivetrain τ [N m]",
         ),
-        Series(
-            f"plots/{plane}/moments_nm",
-            (f"tau_p_{s}", f"tau_R_{s}", f"tau_{s}"),
-            ("interaction τ_p", "hip τ_R", "drivetrain τ"),
-            (PURPLE, ORANGE, BLUE),
-        ),
-    ]
+        (BLUE, ORANGE, GREY, PURPLE, RED, GREEN),
+        (DEG, DEG, DEG, 1.0, 1.0, 1.0),
+    )
 
 
 SERIES: tuple[Series, ...] = (
     Series(E.SPEED, ("speed", "speed_cmd"), ("speed", "command speed"), (BLUE, ORANGE)),
-    *_plane_series("sagittal", "f"),
-    *_plane_series("frontal", "l"),
+    _plane_series("sagittal", "f"),
+    _plane_series("frontal", "l"),
     Series(
-        "plots/yaw/twist_deg",
-        ("twist", "twist_target"),
-        ("twist δ", "twist target"),
-        (ORANGE, GREY),
-        DEG,
+        E.YAW,
+        ("twist", "twist_target", "psi", "psi_dot", "tau_z"),
+        (
+            "twist δ [deg]",
+            "twist target [deg]",
+            "heading ψ [deg]",
+            "yaw rate [deg/s]",
+            "spin torque τ_z [N m]",
+        ),
+        (ORANGE, GREY, BLUE, CYAN, PURPLE),
+        (DEG, DEG, DEG, DEG, 1.0),
     ),
-    Series("plots/yaw/heading_deg", ("psi",), ("heading ψ",), (BLUE,), DEG),
-    Series("plots/yaw/rate_deg_s", ("psi_dot",), ("yaw rate",), (BLUE,), DEG),
-    Series("plots/yaw/torque_nm", ("tau_z",), ("spin torque τ_z",), (PURPLE,)),
-    Series(
-        "plots/drivetrain/motors_nm",
-        ("m1", "m2", "m3"),
-        ("motor 1", "motor 2", "motor 3"),
-        (BLUE, ORANGE, GREEN),
-    ),
-    Series(
-        "plots/contact/wall_force_n", ("f_wall_f", "f_wall_l"), ("forward", "left"), (RED, PURPLE)
-    ),
+    Series(E.WALL_FORCE, ("f_wall_f", "f_wall_l"), ("forward", "left"), (RED, PURPLE)),
 )
-"""Every time series logged each step (200 Hz): one entity each, one named instance per field."""
+"""Every time series logged each step (200 Hz) but the motors (:data:`MOTORS`): one entity
+each, one named instance per field. One entity per plot, not per signal: the SDK's cost is per
+chunk and per row of each entity (a row id and a time each), hardly per value."""
+
+MOTORS = Series(
+    E.DRIVETRAIN,
+    ("m1", "m2", "m3"),
+    ("motor 1", "motor 2", "motor 3", "+limit", "−limit"),
+    (BLUE, ORANGE, GREEN, RED, RED),
+)
+"""The motor torques [N m] (200 Hz) and, in the same rows, the motor limit as two more
+instances (+limit, −limit): the names and colours cover all five."""
 
 CLEARANCE = Series(E.CLEARANCE, ("clearance",), ("clearance",), (CYAN,))
 """Logged with the map poses (50 Hz): the loop measures the clearance every 4th step only."""

@@ -4,13 +4,21 @@ The map is 3-D with z up (the world frame of SPEC.md §2: x east, y north): Reru
 y downwards and would mirror every course, so the floor is the plane z = 0 of a 3-D view seen
 from above. Positions are world metres ``[x, y, z]`` with small heights to layer the drawing.
 
+Every entity costs the SDK a chunk per send and a row id and a time per row (in its threads and
+in the file's footer), hardly anything per value: what is drawn or plotted together is one entity
+with several instances or archetypes.
+
 Static, logged once:
-    ``map/course/{arena, walls, tape, hallways, static_obstacles, checkpoints, route, goal,
-    start, projected_paths}``; the shapes of ``map/indicators/{i}`` and ``map/projected/{i}``.
+    ``map/course``
+        every line of the course in one ``LineStrips3D`` (arena, walls, tape, hallways, static
+        obstacles, checkpoints, route, goal, projected obstacles' paths: a strip each, labelled
+        ``walls[0]``, ``gate 0``, ``route``...) and the start arrow (``Arrows3D``);
+    the shapes of ``map/indicators/{i}`` and ``map/projected/{i}``.
 
 Over simulated time (timeline ``sim_time``, a duration in seconds):
-    ``map/device/footprint`` and ``map/device/heading``
-        footprint disc and heading arrow, every 4th step and the last (50 Hz);
+    ``map/device``
+        footprint disc (``Ellipsoids3D``) and heading arrow (``Arrows3D``), every 4th step and
+        the last (50 Hz);
     ``map/device/trail/{k}`` and ``map/device/trail/recent``
         the path travelled: closed pieces of 2 s each, and the open piece up to the device;
     ``map/projected/{i}``, ``map/indicators/{i}``
@@ -19,12 +27,12 @@ Over simulated time (timeline ``sim_time``, a duration in seconds):
         a marker for every event so far (infractions red);
     ``plots/speed_mps``
         [speed, command speed] [m/s];
-    ``plots/{plane}/angles_deg``, ``plots/{plane}/moments_nm``
-        [tilt θ, lean ζ, lean target] [deg]; [interaction τ_p, hip τ_R, drivetrain τ] [N m];
-    ``plots/yaw/{twist_deg, heading_deg, rate_deg_s, torque_nm}``
-        [twist δ, twist target]; heading ψ; yaw rate; spin torque τ_z;
-    ``plots/drivetrain/motors_nm``, ``plots/drivetrain/motor_limit_nm``
-        [motor 1, 2, 3] [N m]; [+limit, −limit];
+    ``plots/{plane}``
+        [tilt θ, lean ζ, lean target] [deg], [interaction τ_p, hip τ_R, drivetrain τ] [N m];
+    ``plots/yaw``
+        [twist δ, twist target, heading ψ] [deg], [yaw rate] [deg/s], [spin torque τ_z] [N m];
+    ``plots/drivetrain``
+        [motor 1, 2, 3, +limit, −limit] [N m];
     ``plots/contact/clearance_m``, ``plots/contact/wall_force_n``
         clearance to walls and tape [m] (50 Hz, the rate the loop measures it at);
         [forward, left] wall force [N];
@@ -43,6 +51,9 @@ from __future__ import annotations
 __all__ = [
     "APP_ID",
     "CLEARANCE",
+    "COURSE",
+    "DEVICE",
+    "DRIVETRAIN",
     "EVENT_MARKS",
     "FOOTPRINT",
     "HEADING",
@@ -50,7 +61,6 @@ __all__ = [
     "LOG_EVENTS",
     "LOG_INFRACTIONS",
     "MAP",
-    "MOTOR_LIMIT",
     "PLANES",
     "PLOTS",
     "SCORE_CARD",
@@ -59,7 +69,8 @@ __all__ = [
     "TIMELINE",
     "TRAIL",
     "TRAIL_RECENT",
-    "course_entity",
+    "WALL_FORCE",
+    "YAW",
     "indicator_entity",
     "projected_entity",
     "trail_piece_entity",
@@ -69,8 +80,10 @@ APP_ID = "pure-courses"
 TIMELINE = "sim_time"  # duration timeline [s of simulated time]
 
 MAP = "map"
-FOOTPRINT = "map/device/footprint"
-HEADING = "map/device/heading"
+COURSE = "map/course"  # every line of the course (one strip each) and the start arrow
+DEVICE = "map/device"  # footprint disc and heading arrow: one entity, two archetypes
+FOOTPRINT = DEVICE
+HEADING = DEVICE
 TRAIL = "map/device/trail"
 TRAIL_RECENT = "map/device/trail/recent"
 EVENT_MARKS = "map/events"
@@ -84,8 +97,10 @@ LOG_INFRACTIONS = "log/infractions"
 LOG_EVENTS = "log/events"
 SCORE_CARD = "run/score_card"
 
-MOTOR_LIMIT = "plots/drivetrain/motor_limit_nm"  # instances: +limit, -limit
+YAW = "plots/yaw"
+DRIVETRAIN = "plots/drivetrain"  # instances: motor 1, 2, 3, +limit, -limit
 CLEARANCE = "plots/contact/clearance_m"
+WALL_FORCE = "plots/contact/wall_force_n"
 
 # Events that are infractions (SPEC.md §10); a missed checkpoint comes from the score card.
 INFRACTION_KINDS = frozenset({"tape_enter", "wall_contact", "projected_hit", "fall", "timeout"})
@@ -103,11 +118,6 @@ GREEN, RED, BLUE, ORANGE, PURPLE = (
 GREY, DARK, TAPE_YELLOW, CYAN = (150, 150, 150), (70, 70, 70), (235, 200, 30), (30, 180, 200)
 LILAC, LILAC_LIGHT, DEVICE_FILL = (200, 120, 200), (200, 120, 200, 140), (40, 110, 220, 110)
 TRAIL_COLOR = BLUE
-
-
-def course_entity(part: str) -> str:
-    """``map/course/<part>`` (``walls``, ``tape``, ``goal``...)."""
-    return f"map/course/{part}"
 
 
 def indicator_entity(i: int) -> str:

@@ -99,6 +99,7 @@ Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.
 ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
 
 _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
+_row = C.row
 
 _PIECE_STYLE = {  # a closed trail piece's colour and width, sent with its strip
     C.STRIP_COLORS: C.colors([TRAIL_COLOR]),
@@ -177,11 +178,16 @@ class RerunSink:
             self._restart()
 
     def on_frame(self, frame: Any) -> None:
-        """Keep the frame's numbers (not the frame); send the chunk when it is full."""
-        if self._rec is None or frame.step <= self._seen:  # closed, or the run was reset
+        """Keep the frame's numbers (packed bytes, not the frame); send the chunk when it is
+        full. Keeping the frames themselves and reading them in bulk at the send costs the loop
+        more than it saves here: ~2000 live frames per chunk keep the allocator from reusing the
+        memory of the last step's frame, and every step of the loop then runs on cold memory
+        (slalom: +25 ms of the interpreter's CPU in the loop, measured)."""
+        if frame.step <= self._seen or self._rec is None:  # the run was reset, or closed
             self._restart()
         self._seen = frame.step
-        self._rows.append(C.row(frame))
+        rows = self._rows
+        rows.append(_row(frame))
         if frame.events:
             self._events.extend(frame.events)
         if frame.indicator_red != self._red:
@@ -191,7 +197,7 @@ class RerunSink:
             self._projected_last = frame.projected
             if frame.step % MAP_EVERY == 0:
                 self._projected.append(frame.projected)
-        if len(self._rows) >= self.chunk_rows:
+        if len(rows) >= self.chunk_rows:
             self._flush()
 
     def on_end(self, sim: Any, result: Any) -> None:
@@ -218,6 +224,7 @@ class RerunSink:
         try:
             self._flush()
             self._close_trail()
+            self._send_sensitivities()
             card = self._resolve_score_card()
             if card is not None:
                 self._log_score_card(card)
@@ -276,6 +283,7 @@ class RerunSink:
         self._projected_last: Any = None
         self._red = tuple(False for _ in sim.course.indicators)
         self._red_changes: list[tuple[float, tuple[bool, ...]]] = []
+        self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
         self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row sent
         self._piece = 0
         self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
@@ -309,10 +317,15 @@ class RerunSink:
         times = C.times(ns)
         for s in C.SERIES:
             self._send(s.path, times, {C.SCALARS: C.scalars(a[:, s.index] * s.scale)})
+        limit = float(self.sim.loop.wheels.limit_nm)
+        motors = np.empty((len(a), 5))
+        motors[:, :3] = a[:, C.MOTORS.index]
+        motors[:, 3], motors[:, 4] = limit, -limit
+        self._send(C.MOTORS.path, times, {C.SCALARS: C.scalars(motors)})
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
-        self._send_sparse(int(ns[0]), int(ns[-1]))
+        self._sample_sensitivities(int(ns[0]), int(ns[-1]))
         if self._events:
             events, self._events = self._events, []
             self._log_events(events)
@@ -331,10 +344,10 @@ class RerunSink:
         times = C.times(ns[k])
         xyz = np.column_stack([a[k, _X], a[k, _Y], np.full(len(k), Z_DEVICE)])
         centers = C.vec3s(xyz)
-        self._send(E.FOOTPRINT, times, {C.ELLIPSOID_CENTERS: centers})
         psi = a[k, _PSI]
         arrow = HEADING_ARROW_M * np.column_stack([np.cos(psi), np.sin(psi), np.zeros(len(k))])
-        self._send(E.HEADING, times, {C.ARROW_ORIGINS: centers, C.ARROW_VECTORS: C.vec3s(arrow)})
+        device = {C.ELLIPSOID_CENTERS: centers, C.ARROW_ORIGINS: centers}
+        self._send(E.DEVICE, times, {**device, C.ARROW_VECTORS: C.vec3s(arrow)})
         clearance = C.CLEARANCE
         self._send(clearance.path, times, {C.SCALARS: C.scalars(a[np.ix_(k, clearance.index)])})
         if not self._track_projected:
@@ -389,15 +402,25 @@ class RerunSink:
             self._send(E.TRAIL_RECENT, C.times([t_ns]), {C.STRIPS: C.strips(end, [(0, 1)])})
         self._open = end
 
-    def _send_sparse(self, t0_ns: int, t1_ns: int) -> None:
-        """Values that change seldom: a row at each end of the chunk."""
-        ends = C.times([t0_ns, t1_ns])
-        limit = float(self.sim.loop.wheels.limit_nm)
-        self._send(E.MOTOR_LIMIT, ends, {C.SCALARS: C.scalars(np.array([[limit, -limit]] * 2))})
-        if self._sens_keys:
-            sens = self.sim.loop.sensitivities()
-            row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
-            self._send(E.SENSITIVITIES, ends, {C.SCALARS: C.scalars(np.array([row, row]))})
+    def _sample_sensitivities(self, t0_ns: int, t1_ns: int) -> None:
+        """The scheme's sensitivities (they change seldom: practice keys) at each end of the
+        chunk; a viewer gets them at once, a file with the last chunk (one chunk, not one per
+        send)."""
+        if not self._sens_keys:
+            return
+        sens = self.sim.loop.sensitivities()
+        row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
+        self._sens_rows += [(t0_ns, row), (t1_ns, row)]
+        if self.target.live:
+            self._send_sensitivities()
+
+    def _send_sensitivities(self) -> None:
+        rows, self._sens_rows = self._sens_rows, []
+        if rows:
+            values = np.array([r for _, r in rows], dtype=np.float64)
+            self._send(
+                E.SENSITIVITIES, C.times([t for t, _ in rows]), {C.SCALARS: C.scalars(values)}
+            )
 
     def _log_events(self, events: Sequence[Any]) -> None:
         infractions = [e for e in events if is_infraction(e.kind)]
@@ -489,57 +512,32 @@ class RerunSink:
 # ---------------------------------------------------------------------- static content
 
 
-def _strips(
-    log: Capture | rr.RecordingStream,
-    part: str,
-    lines: Sequence[Any],
-    color: RGB,
-    radius: float,
-    labels: list[str] | None = None,
-) -> None:
-    if lines:
-        log.log(
-            E.course_entity(part),
-            rr.LineStrips3D(
-                [C.xyz(line, Z_LINES) for line in lines],
-                colors=[color],
-                radii=[radius],
-                labels=labels,
-                show_labels=False if labels is not None else None,
-            ),
-            static=True,
-        )
+def _course_lines(course: Course) -> list[tuple[str, Any, RGB, float]]:
+    """Every line of ``course`` as ``(label, points, colour, radius)``, in drawing order."""
 
-
-def _hallways_and_obstacles(log: Capture | rr.RecordingStream, course: Course) -> None:
     def edge_color(edges: str) -> RGB:
         return DARK if edges == "wall" else TAPE_YELLOW
 
-    if course.hallways:
-        lines, colors, labels = [], [], []
-        for i, hallway in enumerate(course.hallways):
-            for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
-                lines.append(C.xyz(line, Z_LINES))
-                colors.append(edge_color(hallway.edges))
-                labels.append(f"hallways[{i}] {side} edge ({hallway.edges})")
-        log.log(
-            E.course_entity("hallways"),
-            rr.LineStrips3D(lines, colors=colors, radii=[0.02], labels=labels, show_labels=False),
-            static=True,
-        )
-    obs = course.static_obstacles
-    if obs:
-        log.log(
-            E.course_entity("static_obstacles"),
-            rr.LineStrips3D(
-                [C.xyz(o.outline(), Z_LINES) for o in obs],
-                colors=[edge_color(o.edges) for o in obs],
-                radii=[0.025],
-                labels=[f"static_obstacles[{i}] {o.shape} ({o.edges})" for i, o in enumerate(obs)],
-                show_labels=False,
-            ),
-            static=True,
-        )
+    (x0, y0), (x1, y1) = course.arena.min, course.arena.max
+    lines: list[tuple[str, Any, RGB, float]] = [
+        ("arena", [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], GREY, 0.005)
+    ]
+    lines += [(f"walls[{i}]", w, DARK, 0.03) for i, w in enumerate(course.walls)]
+    lines += [(f"tape[{i}]", t, TAPE_YELLOW, 0.02) for i, t in enumerate(course.tape)]
+    for i, hallway in enumerate(course.hallways):
+        for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
+            label = f"hallways[{i}] {side} edge ({hallway.edges})"
+            lines.append((label, line, edge_color(hallway.edges), 0.02))
+    for i, o in enumerate(course.static_obstacles):
+        label = f"static_obstacles[{i}] {o.shape} ({o.edges})"
+        lines.append((label, o.outline(), edge_color(o.edges), 0.025))
+    lines += [(f"gate {i}", g, BLUE, 0.012) for i, g in enumerate(course.checkpoints)]
+    lines.append(("route", course.route, CYAN, 0.008))
+    goal = course.goal
+    lines.append(("goal", circle_outline(goal.center, goal.radius, 48), GREEN, 0.015))
+    for i, ob in enumerate(course.projected_obstacles):
+        lines.append((f"projected_paths[{i}]", ob.track, LILAC, 0.006))
+    return lines
 
 
 def _log_course(
@@ -549,23 +547,21 @@ def _log_course(
     sens_keys: tuple[str, ...],
 ) -> None:
     """Everything static a recording of ``course`` begins with, logged (``log.log``) to a
-    :class:`~pure_courses.telemetry.prebuilt.Capture` or a recording stream."""
+    :class:`~pure_courses.telemetry.prebuilt.Capture` or a recording stream. Few entities: each
+    is a chunk (the SDK's cost, and the footer's, is per chunk)."""
     log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    (x0, y0), (x1, y1) = course.arena.min, course.arena.max
-    _strips(log, "arena", [[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]], GREY, 0.005)
-    walls, tape = course.walls, course.tape
-    _strips(log, "walls", walls, DARK, 0.03, [f"walls[{i}]" for i in range(len(walls))])
-    _strips(log, "tape", tape, TAPE_YELLOW, 0.02, [f"tape[{i}]" for i in range(len(tape))])
-    _hallways_and_obstacles(log, course)
-    gates = course.checkpoints
-    _strips(log, "checkpoints", gates, BLUE, 0.012, [f"gate {i}" for i in range(len(gates))])
-    _strips(log, "route", [course.route], CYAN, 0.008)
-    goal = course.goal
-    _strips(log, "goal", [circle_outline(goal.center, goal.radius, 48)], GREEN, 0.015, ["goal"])
+    lines = _course_lines(course)
     start = course.start
     heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
     log.log(
-        E.course_entity("start"),
+        E.COURSE,
+        rr.LineStrips3D(
+            [C.xyz(points, Z_LINES) for _, points, _, _ in lines],
+            colors=[color for _, _, color, _ in lines],
+            radii=[radius for _, _, _, radius in lines],
+            labels=[label for label, _, _, _ in lines],
+            show_labels=False,
+        ),
         rr.Arrows3D(
             origins=[[start.x, start.y, Z_LINES]],
             vectors=[heading],
@@ -574,7 +570,6 @@ def _log_course(
         ),
         static=True,
     )
-    _strips(log, "projected_paths", [ob.track for ob in course.projected_obstacles], LILAC, 0.006)
     for i, ind in enumerate(course.indicators):
         log.log(
             E.indicator_entity(i),
@@ -596,24 +591,24 @@ def _log_course(
             shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
         log.log(E.projected_entity(i), shape, static=True)
     r = footprint_radius
+    # Static values shadow temporal ones of the same component: only the styles are static
+    # (the device's centres, origins and vectors are temporal).
     log.log(
-        E.FOOTPRINT,
-        rr.Ellipsoids3D(half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"),
+        E.DEVICE,
+        rr.Ellipsoids3D.from_fields(
+            half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"
+        ),
+        rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]),
         static=True,
     )
-    # Static values shadow temporal ones of the same component: only the styles are static.
-    log.log(E.HEADING, rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]), static=True)
     log.log(
         E.TRAIL_RECENT,
         rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
         static=True,
     )
     log.log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]), static=True)
-    for s in (*C.SERIES, C.CLEARANCE):
+    for s in (*C.SERIES, C.MOTORS, C.CLEARANCE):
         log.log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)), static=True)
-    log.log(
-        E.MOTOR_LIMIT, rr.SeriesLines(names=["+limit", "−limit"], colors=[RED, RED]), static=True
-    )
     if sens_keys:
         log.log(E.SENSITIVITIES, rr.SeriesLines(names=list(sens_keys)), static=True)
 

@@ -79,7 +79,7 @@ def test_prebuilt_static_course_is_what_rr_log_sends(tmp_path):
     a, b = read_rrd(sdk).static, read_rrd(ours).static
     a.pop("/__properties", None), b.pop("/__properties", None)  # the SDK's start time
     assert a == b
-    assert len(a) > 20
+    assert {f"/{E.COURSE}", f"/{E.DEVICE}", f"/{E.SPEED}", f"/{E.DRIVETRAIN}"} <= set(a)
 
 
 def test_properties_are_what_send_property_sends(tmp_path):
@@ -140,7 +140,7 @@ def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
             t1, v1 = one.rows(entity, component)
             t2, v2 = many.rows(entity, component)
             if entity.startswith("/plots/") and entity != f"/{E.CLEARANCE}":
-                sparse = entity in (f"/{E.MOTOR_LIMIT}", f"/{E.SENSITIVITIES}")
+                sparse = entity == f"/{E.SENSITIVITIES}"
                 if not sparse:  # a row per step, whatever the chunks
                     np.testing.assert_array_equal(t1, t2)
                     assert v1 == v2, (entity, component)

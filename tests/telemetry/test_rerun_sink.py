@@ -49,26 +49,49 @@ def test_the_run_provokes_what_the_tests_check(recorded_run):
         assert kind in kinds
 
 
+def course_strips(static: dict, part: str) -> list[np.ndarray]:
+    """The strips of one part of the course (``walls``, ``tape``, ``gate``...), by label."""
+    course = static[f"/{E.COURSE}"]
+    labels, strips = course["LineStrips3D:labels"], course["LineStrips3D:strips"]
+    assert len(labels) == len(strips)
+    return [
+        np.array(strip)
+        for label, strip in zip(labels, strips, strict=True)
+        if label == part or label.startswith((f"{part}[", f"{part} "))
+    ]
+
+
 def test_course_geometry_is_static(recorded_run):
     static, temporal = recorded_run.contents.static, recorded_run.contents.temporal
     course = recorded_run.sim.course
-    for part in ("arena", "walls", "tape", "checkpoints", "route", "goal", "start"):
-        entity = f"/{E.course_entity(part)}"
-        assert entity in static, entity
-        assert entity not in temporal, f"{entity} must be logged once, static"
-    walls = static[f"/{E.course_entity('walls')}"]["LineStrips3D:strips"]
+    assert f"/{E.COURSE}" in static
+    assert f"/{E.COURSE}" not in temporal, "the course must be logged once, static"
+    for part in ("arena", "walls", "tape", "gate", "route", "goal"):
+        assert course_strips(static, part), part
+    assert static[f"/{E.COURSE}"]["Arrows3D:labels"] == ["start"]
+    start = static[f"/{E.COURSE}"]["Arrows3D:origins"][0]
+    assert start[:2] == pytest.approx([course.start.x, course.start.y])
+    walls = course_strips(static, "walls")
     assert len(walls) == len(course.walls)
     for strip, line in zip(walls, course.walls, strict=True):
-        np.testing.assert_allclose(np.array(strip)[:, :2], np.array(line), atol=1e-6)
+        np.testing.assert_allclose(strip[:, :2], np.array(line), atol=1e-6)
         assert all(p[2] == pytest.approx(strip[0][2]) for p in strip)  # on the floor plane
-    tape = static[f"/{E.course_entity('tape')}"]["LineStrips3D:strips"]
-    np.testing.assert_allclose(np.array(tape[0])[:, :2], np.array(course.tape[0]), atol=1e-6)
-    gates = static[f"/{E.course_entity('checkpoints')}"]["LineStrips3D:strips"]
-    assert len(gates) == len(course.checkpoints)
-    goal = np.array(static[f"/{E.course_entity('goal')}"]["LineStrips3D:strips"][0])[:, :2]
-    radii = np.hypot(*(goal - np.array(course.goal.center)).T)
+    tape = course_strips(static, "tape")
+    np.testing.assert_allclose(tape[0][:, :2], np.array(course.tape[0]), atol=1e-6)
+    assert len(course_strips(static, "gate")) == len(course.checkpoints)
+    (route,) = course_strips(static, "route")
+    np.testing.assert_allclose(route[:, :2], np.array(course.route), atol=1e-6)
+    (goal,) = course_strips(static, "goal")
+    radii = np.hypot(*(goal[:, :2] - np.array(course.goal.center)).T)
     n = len(goal) - 1  # a closed circumscribed polygon: vertices at r / cos(pi / n)
     np.testing.assert_allclose(radii, course.goal.radius / math.cos(math.pi / n), rtol=1e-5)
+    # one colour and one radius per strip (walls dark and thick, the route thin)
+    lines = static[f"/{E.COURSE}"]
+    assert (
+        len(lines["LineStrips3D:colors"])
+        == len(lines["LineStrips3D:radii"])
+        == len(lines["LineStrips3D:strips"])
+    )
     ind = static[f"/{E.indicator_entity(0)}"]
     assert ind["Ellipsoids3D:centers"][0][:2] == pytest.approx(list(course.indicators[0].center))
     assert (
@@ -117,21 +140,34 @@ def test_speed_series_is_every_frame_and_its_maximum_is_the_runs(recorded_run):
 
 def test_plane_series_in_display_units(recorded_run):
     frames = recorded_run.frames
-    _, angles = recorded_run.contents.rows("/plots/sagittal/angles_deg", "Scalars:scalars")
-    np.testing.assert_allclose([a[1] for a in angles], [math.degrees(f.plane_f[2]) for f in frames])
-    np.testing.assert_allclose([a[0] for a in angles], [math.degrees(f.plane_f[1]) for f in frames])
-    _, moments = recorded_run.contents.rows("/plots/frontal/moments_nm", "Scalars:scalars")
-    np.testing.assert_array_equal([m[0] for m in moments], [f.tau_p[1] for f in frames])
+    times, sag = recorded_run.contents.rows("/plots/sagittal", "Scalars:scalars")
+    np.testing.assert_array_equal(times, [_ns(f.t) for f in frames])
+    np.testing.assert_allclose([a[1] for a in sag], [math.degrees(f.plane_f[2]) for f in frames])
+    np.testing.assert_allclose([a[0] for a in sag], [math.degrees(f.plane_f[1]) for f in frames])
+    np.testing.assert_allclose([a[2] for a in sag], [math.degrees(f.target[0]) for f in frames])
+    np.testing.assert_array_equal([a[3] for a in sag], [f.tau_p[0] for f in frames])
+    np.testing.assert_array_equal([a[5] for a in sag], [f.tau[0] for f in frames])
+    _, frontal = recorded_run.contents.rows("/plots/frontal", "Scalars:scalars")
+    np.testing.assert_array_equal([m[3] for m in frontal], [f.tau_p[1] for f in frames])
+    np.testing.assert_array_equal([m[4] for m in frontal], [f.tau_R[1] for f in frames])
+    _, yaw = recorded_run.contents.rows(f"/{E.YAW}", "Scalars:scalars")
+    np.testing.assert_allclose([y[0] for y in yaw], [math.degrees(f.twist) for f in frames])
+    np.testing.assert_allclose([y[2] for y in yaw], [math.degrees(f.psi) for f in frames])
+    np.testing.assert_array_equal([y[4] for y in yaw], [f.tau[2] for f in frames])
+    names = recorded_run.contents.static["/plots/sagittal"]["SeriesLines:names"]
+    assert names[0].startswith("tilt") and names[3].startswith("interaction") and len(names) == 6
     times, clearance = recorded_run.contents.rows(f"/{E.CLEARANCE}", "Scalars:scalars", True)
     by_time = {_ns(f.t): f for f in frames}
     assert clearance == [by_time[int(t)].clearance for t in times]
     assert len(times) >= len(frames) // 4 and times[-1] == _ns(frames[-1].t)
-    _, motors = recorded_run.contents.rows("/plots/drivetrain/motors_nm", "Scalars:scalars")
+    _, drivetrain = recorded_run.contents.rows(f"/{E.DRIVETRAIN}", "Scalars:scalars")
+    motors = [row[:3] for row in drivetrain]
     np.testing.assert_array_equal(motors, [list(f.motors) for f in frames])
-    _, limit = recorded_run.contents.rows("/plots/drivetrain/motor_limit_nm", "Scalars:scalars")
-    lim = recorded_run.sim.loop.wheels.limit_nm
-    assert all(row == [lim, -lim] for row in limit)
+    lim = recorded_run.sim.loop.wheels.limit_nm  # the limit as two more series: +limit, -limit
+    assert all(row[3:] == [lim, -lim] for row in drivetrain)
     assert max(abs(m) for row in motors for m in row) <= lim + 1e-9
+    names = recorded_run.contents.static[f"/{E.DRIVETRAIN}"]["SeriesLines:names"]
+    assert names[3:] == ["+limit", "−limit"]
 
 
 def test_infraction_log_and_map_markers(recorded_run):
@@ -232,9 +268,7 @@ def test_blueprint_is_in_the_file_and_shows_what_was_logged(recorded_run):
     for origin in views["TimeSeries"]:  # every plot shows something that was logged
         assert any(e == origin or e.startswith(origin + "/") for e in entities), origin
     for plane in ("sagittal", "frontal"):
-        assert {f"/plots/{plane}/angles_deg", f"/plots/{plane}/moments_nm"} <= set(
-            views["TimeSeries"]
-        )
+        assert f"/plots/{plane}" in views["TimeSeries"]  # the plots grouped by plane
     plotted = [e for e in recorded_run.contents.temporal if e.startswith("/plots/")]
     for entity in plotted:  # and every logged series has a plot
         assert any(entity == o or entity.startswith(o + "/") for o in views["TimeSeries"]), entity

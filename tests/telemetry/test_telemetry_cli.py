@@ -140,8 +140,9 @@ def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_c
     _verify(out, rerun_cli_env)
     card = json.loads(card_path.read_text())
     contents = read_rrd(out)
-    for part in ("walls", "tape", "checkpoints", "goal", "route"):
-        assert f"/{E.course_entity(part)}" in contents.static
+    labels = contents.static[f"/{E.COURSE}"]["LineStrips3D:labels"]
+    for part in ("walls[0]", "tape[0]", "gate 0", "goal", "route"):
+        assert part in labels
     _, speeds = contents.rows(f"/{E.SPEED}", "Scalars:scalars")
     assert max(s[0] for s in speeds) == card["metrics"]["max_speed_mps"]
     # The footprint ends where the run ended (the end event carries the place).
