@@ -71,9 +71,5 @@ def make_blueprint(course: Course) -> rrb.Blueprint:
         ),
         column_shares=[3, 2],
     )
-    return rrb.Blueprint(
-        layout,
-        rrb.TimePanel(timeline=E.TIMELINE),
-        auto_views=False,
-        collapse_panels=False,
-    )
+    # No TimePanel: ``sim_time`` is the recording's only timeline, the one the viewer selects.
+    return rrb.Blueprint(layout, auto_views=False, collapse_panels=False)

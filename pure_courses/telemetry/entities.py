@@ -20,7 +20,7 @@ Over simulated time (timeline ``sim_time``, a duration in seconds):
         footprint disc (``Ellipsoids3D``) and heading arrow (``Arrows3D``), every 4th step and
         the last (50 Hz);
     ``map/device/trail/{k}`` and ``map/device/trail/recent``
-        the path travelled: closed pieces of 2 s each, and the open piece up to the device;
+        the path travelled: closed pieces of 5 s each, and the open piece up to the device;
     ``map/projected/{i}``, ``map/indicators/{i}``
         projected obstacle positions (50 Hz); indicator colour (green, red once tripped);
     ``map/events``
