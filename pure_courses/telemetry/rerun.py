@@ -82,12 +82,13 @@ from pure_courses.telemetry.viewer import RerunTarget, parse_target, require_vie
 
 __all__ = ["FILE_CHUNK_S", "LIVE_CHUNK_S", "RerunSink", "attach_rerun"]
 
-FILE_CHUNK_S = 10.0  # [s of simulated time] rows per column send, to a file
+FILE_CHUNK_S = 30.0  # [s of simulated time] rows per column send, to a file
 LIVE_CHUNK_S = 0.5  # [s] ... to a viewer (it updates at least this often in simulated time)
 MAP_EVERY = 4  # [steps] between logged poses of the device and projections (50 Hz at 200 Hz)
 TRAIL_EVERY = 10  # [steps] between trail points (20 Hz)
 RECENT_EVERY = 20  # [steps] between updates of the open trail piece (10 Hz)
 PIECE_STEPS = 1000  # [steps] per closed trail piece (5 s): one entity (a chunk) each
+SENS_EVERY = 100  # [steps] between reads of the sensitivities (0.5 s)
 FLUSH_TIMEOUT_S = 10.0  # [s] wait for a viewer to take the last rows
 HEADING_ARROW_M = 0.45  # [m] length of the heading arrow
 TRAIL_RADIUS_M = 0.012  # [m] half width of the trail line
@@ -197,6 +198,9 @@ class RerunSink:
             self._projected_last = frame.projected
             if frame.step % MAP_EVERY == 0:
                 self._projected.append(frame.projected)
+        if frame.step >= self._sens_next:
+            self._sens_next = frame.step + SENS_EVERY
+            self._sample_sensitivities(round(frame.t * 1e9))
         if len(rows) >= self.chunk_rows:
             self._flush()
 
@@ -283,12 +287,14 @@ class RerunSink:
         self._projected_last: Any = None
         self._red = tuple(False for _ in sim.course.indicators)
         self._red_changes: list[tuple[float, tuple[bool, ...]]] = []
+        self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
         self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
+        self._sens_last: tuple[int, list[float]] | None = None  # the last sample
+        self._sens_next = 0 if self._sens_keys else math.inf  # step of the next sample
         self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row sent
         self._piece = 0
         self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
         self._marks: list[tuple[float, float, RGB, str]] = []
-        self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
         name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"
         rec.send_recording_start_time_nanos(start_ns)
         rec.send_recording_name(name if self._run == 0 else f"{name} · run {self._run + 1}")
@@ -325,7 +331,8 @@ class RerunSink:
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
-        self._sample_sensitivities(int(ns[0]), int(ns[-1]))
+        if self._sens_keys:
+            self._sample_sensitivities(int(ns[-1]), end=True)
         if self._events:
             events, self._events = self._events, []
             self._log_events(events)
@@ -402,16 +409,24 @@ class RerunSink:
             self._send(E.TRAIL_RECENT, C.times([t_ns]), {C.STRIPS: C.strips(end, [(0, 1)])})
         self._open = end
 
-    def _sample_sensitivities(self, t0_ns: int, t1_ns: int) -> None:
-        """The scheme's sensitivities (they change seldom: practice keys) at each end of the
-        chunk; a viewer gets them at once, a file with the last chunk (one chunk, not one per
-        send)."""
-        if not self._sens_keys:
-            return
+    def _sample_sensitivities(self, t_ns: int, end: bool = False) -> None:
+        """The scheme's sensitivities (they change seldom: practice keys), read every
+        :data:`SENS_EVERY` steps: a row where they change (with the old values at the sample
+        before, so the plot steps), and at the end of each chunk; a viewer gets them with each
+        chunk, a file with the last (one chunk, not one per send)."""
         sens = self.sim.loop.sensitivities()
         row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
-        self._sens_rows += [(t0_ns, row), (t1_ns, row)]
-        if self.target.live:
+        rows, last = self._sens_rows, self._sens_last
+        if last is None:
+            rows.append((t_ns, row))
+        elif row != last[1]:
+            if not rows or rows[-1][0] < last[0]:
+                rows.append(last)
+            rows.append((t_ns, row))
+        elif end and (not rows or rows[-1][0] < t_ns):
+            rows.append((t_ns, row))
+        self._sens_last = (t_ns, row)
+        if end and self.target.live:
             self._send_sensitivities()
 
     def _send_sensitivities(self) -> None:

@@ -382,3 +382,25 @@ def test_a_run_without_an_end_is_closed_at_exit(tmp_path):
     RrdReader(str(path)).store()  # reads the footer's manifest: the file was finalised
     times, _ = read_rrd(path).rows(f"/{E.SPEED}", "Scalars:scalars")
     assert len(times) == 50
+
+
+def test_a_sensitivity_change_is_placed_within_half_a_second(tmp_path):
+    """Practice keys change the sensitivities mid-run: a file (long chunks) still shows the step
+    where it happened, not at the chunk's end."""
+    sim = braking_simulation()
+    sink = attach_rerun(sim, str(tmp_path / "sens.rrd"))
+    keys = sorted(sim.loop.sensitivities())
+    before = sim.loop.sensitivities()[keys[0]]
+    for _ in range(300):  # 1.5 s
+        sim.step()
+    sim.loop.set_sensitivities(**{keys[0]: before * 2})
+    for _ in range(300):
+        sim.step()
+    sink.close()
+    times, rows = read_rrd(tmp_path / "sens.rrd").rows(f"/{E.SENSITIVITIES}", "Scalars:scalars")
+    values = [r[0] for r in rows]
+    assert values[0] == before and values[-1] == before * 2
+    change = next(i for i, v in enumerate(values) if v != before)
+    assert 1.5e9 <= times[change] <= 2.0e9 + 1  # read every 0.5 s
+    assert times[change - 1] >= times[change] - 0.5e9 - 1  # the old value up to the sample before
+    assert times[-1] == _ns(sim.t)
