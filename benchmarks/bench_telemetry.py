@@ -72,7 +72,7 @@ def _clear_caches() -> None:
 
 def fixed_cost(course, rrd: Path, repeat: int) -> tuple[float, float, float, float]:
     """(cold wall, cold cpu, warm wall, warm cpu) [s] to open and close a recording with no
-    frame; warm: the fastest of ``repeat``."""
+    frame; warm: the fastest of ``repeat``. The empty file stays at ``rrd``."""
     from pure_courses.telemetry.rerun import RerunSink
 
     sim = _simulation(course)
@@ -120,6 +120,17 @@ def sink_alone(course, rrd: Path, repeat: int) -> tuple[float, float, float, int
     return (*(min(s[i] for s in samples) for i in range(3)), len(log.frames))
 
 
+def chunks_in(rrd: Path) -> tuple[int, int]:
+    """(recording chunks, blueprint chunks) of the file: what the SDK encodes, compresses and
+    lists in the footer one by one (read back after the timed runs)."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(rrd))
+    data = sum(1 for _ in reader.stream())
+    blueprint = sum(1 for store in reader.blueprints() for _ in reader.stream(store=store))
+    return data, blueprint
+
+
 def _pct(on: float, off: float) -> str:
     return f"{100 * (on / off - 1):+.0f}%"
 
@@ -141,7 +152,7 @@ def main() -> None:
     print(
         f"{'course':14s} {'sim s':>6s} {'wall off':>8s} {'wall on':>8s} {'wall +':>6s} "
         f"{'paired':>6s} {'cpu off':>8s} {'cpu on':>7s} {'cpu +':>6s} {'main +':>7s} "
-        f"{'SDK':>6s} {'MB':>5s} {'MB/sim min':>10s}"
+        f"{'SDK':>6s} {'MB':>5s} {'MB/sim min':>10s} {'chunks':>7s}"
     )
     fixed, alone = [], []
     with tempfile.TemporaryDirectory() as tmp:
@@ -163,23 +174,26 @@ def main() -> None:
             paired = statistics.median(b[0] / a[0] for a, b in zip(off, on, strict=True))
             sim_s = on[-1][3]
             size = rrd.stat().st_size / 1e6
+            data, blueprint = chunks_in(rrd)
             print(
                 f"{name:14s} {sim_s:6.2f} {1e3 * w0:6.1f}ms {1e3 * w1:6.1f}ms {_pct(w1, w0):>6s} "
                 f"{100 * (paired - 1):+5.0f}% {1e3 * c0:6.1f}ms {1e3 * c1:5.1f}ms "
                 f"{_pct(c1, c0):>6s} {1e3 * (m1 - m0):5.1f}ms {1e3 * sdk:4.1f}ms "
-                f"{size:5.2f} {size / (sim_s / 60.0):10.2f}"
+                f"{size:5.2f} {size / (sim_s / 60.0):10.2f} {data:3d}+{blueprint:<3d}"
             )
-            fixed.append((name, w0, c0, fixed_cost(course, Path(tmp) / "empty.rrd", args.repeat)))
+            empty = Path(tmp) / "empty.rrd"
+            cost = fixed_cost(course, empty, args.repeat)
+            fixed.append((name, w0, c0, cost, (*chunks_in(empty), empty.stat().st_size)))
             alone.append((name, c0, sink_alone(course, Path(tmp) / "alone.rrd", args.repeat)))
     print("\nfixed cost: open and close a recording with no frame (fastest of the repeats)")
     print(
         f"{'course':14s} {'cold wall':>9s} {'cold cpu':>9s} {'warm wall':>9s} {'warm cpu':>9s} "
-        f"{'wall/loop':>9s} {'cpu/loop':>9s}"
+        f"{'wall/loop':>9s} {'cpu/loop':>9s} {'chunks':>7s} {'kB':>5s}"
     )
-    for name, w0, c0, (cw, cc, ww, wc) in fixed:
+    for name, w0, c0, (cw, cc, ww, wc), (data, blueprint, size) in fixed:
         print(
             f"{name:14s} {1e3 * cw:7.1f}ms {1e3 * cc:7.1f}ms {1e3 * ww:7.1f}ms {1e3 * wc:7.1f}ms "
-            f"{100 * ww / w0:8.0f}% {100 * wc / c0:8.0f}%"
+            f"{100 * ww / w0:8.0f}% {100 * wc / c0:8.0f}% {data:3d}+{blueprint:<3d} {size / 1e3:5.0f}"
         )
     print("\nthe sink alone on a run's recorded frames (process CPU, fastest of the repeats):")
     print(f"{'course':14s} {'open ms':>8s} {'µs/frame':>9s} {'close ms':>9s} {'total/loop':>10s}")
