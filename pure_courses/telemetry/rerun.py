@@ -184,9 +184,10 @@ class RerunSink:
         more than it saves here: ~2000 live frames per chunk keep the allocator from reusing the
         memory of the last step's frame, and every step of the loop then runs on cold memory
         (slalom: +25 ms of the interpreter's CPU in the loop, measured)."""
-        if frame.step <= self._seen or self._rec is None:  # the run was reset, or closed
+        step = frame.step
+        if step <= self._seen:  # the run was reset, or the recording closed (_seen = inf)
             self._restart()
-        self._seen = frame.step
+        self._seen = step
         rows = self._rows
         rows.append(_row(frame))
         if frame.events:
@@ -196,10 +197,10 @@ class RerunSink:
             self._red = frame.indicator_red
         if self._track_projected:
             self._projected_last = frame.projected
-            if frame.step % MAP_EVERY == 0:
+            if step % MAP_EVERY == 0:
                 self._projected.append(frame.projected)
-        if frame.step >= self._sens_next:
-            self._sens_next = frame.step + SENS_EVERY
+        if step >= self._sens_next:
+            self._sens_next = step + SENS_EVERY
             self._sample_sensitivities(round(frame.t * 1e9))
         if len(rows) >= self.chunk_rows:
             self._flush()
@@ -234,6 +235,7 @@ class RerunSink:
                 self._log_score_card(card)
         finally:
             self._rec = None
+            self._seen = math.inf  # a frame after the close begins a new recording
             _OPEN.discard(self)
             try:
                 rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
@@ -280,7 +282,7 @@ class RerunSink:
         self._rec = rec
         self._native = rec.to_native()
         _OPEN.add(self)
-        self._seen = -1  # step of the last frame received
+        self._seen: float = -1  # step of the last frame received (inf once closed)
         self._rows: list[bytes] = []  # the chunk: columns.row() of each frame
         self._events: list[Any] = []  # the chunk's events
         self._projected: list[Any] = []  # the chunk's projected positions, every MAP_EVERY steps
