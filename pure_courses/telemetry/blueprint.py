@@ -11,12 +11,12 @@ Layout (left: where the device is and what happened; right: how it got there)::
     |  Event log                |                                         |
     +---------------------------+-----------------------------------------+
 
-Each plane tab plots the tilt θ, lean ζ and lean target [deg] with the interaction moment τ_p,
-hip torque τ_R and drivetrain torque τ [N m] (one entity, its series named with their units: a
-click on a legend entry hides it); *Yaw* the twist, twist target and heading [deg], the yaw rate
-and the spin torque; *Drivetrain* the three motor torques against the motor limit; *Contact* the
-wall force and the clearance. Lean on purpose: every view and container is a chunk or two of
-every recording (10 views, 4 containers). Entity paths are those of
+Each plane tab stacks two plots, one unit each: the tilt θ, lean ζ and lean target [deg] above
+the interaction moment τ_p, hip torque τ_R and drivetrain torque τ [N m] (a click on a legend
+entry hides a series); *Yaw* the twist, twist target and heading [deg], the yaw rate [deg/s] and
+the spin torque [N m]; *Drivetrain* the three motor torques against the motor limit; *Contact*
+the wall force and the clearance. Lean otherwise: every view and container is a chunk or two of
+every recording (14 views, 7 containers). Entity paths are those of
 :mod:`pure_courses.telemetry.entities`.
 """
 
@@ -55,9 +55,23 @@ def _map_view(course: Course) -> rrb.Spatial3DView:
 
 def make_blueprint(course: Course) -> rrb.Blueprint:
     """The default blueprint for a run on ``course`` (the map framed on its arena)."""
+    planes = (
+        rrb.Vertical(
+            _plot(f"{E.PLOTS}/{p}/angles_deg", f"{p}: tilt, lean, lean target [deg]"),
+            _plot(f"{E.PLOTS}/{p}/moments_nm", f"{p}: moments τ_p, τ_R, τ [N m]"),
+            name=p,
+        )
+        for p in E.PLANES
+    )
+    yaw = rrb.Vertical(
+        _plot(f"{E.YAW}/angles_deg", "twist, twist target, heading [deg]"),
+        _plot(f"{E.YAW}/rate_deg_s", "yaw rate [deg/s]"),
+        _plot(f"{E.YAW}/torque_nm", "spin torque [N m]"),
+        name="yaw",
+    )
     tabs = rrb.Tabs(
-        *(_plot(f"{E.PLOTS}/{p}", f"{p}: tilt, lean, moments") for p in E.PLANES),
-        _plot(E.YAW, "yaw: twist, heading, rate, spin torque"),
+        *planes,
+        yaw,
         _plot(E.DRIVETRAIN, "motor torques and limit [N m]"),
         _plot("plots/contact", "wall force (body frame) [N], clearance [m]"),
         _plot(E.SENSITIVITIES, "sensitivities"),

@@ -125,45 +125,44 @@ class Series:
         return np.broadcast_to(np.asarray(self.scales, dtype=np.float64), (len(self.fields),))
 
 
-def _plane_series(plane: str, s: str) -> Series:
-    return Series(
-        f"plots/{plane}",
-        (f"theta_{s}", f"zeta_{s}", f"lean_target_{s}", f"tau_p_{s}", f"tau_R_{s}", f"tau_{s}"),
-        (
-            "tilt θ [deg]",
-            "lean ζ [deg]",
-            "lean target [deg]",
-            "interaction τ_p [N m]",
-            "hip τ_R [N m]",
-            "drivetrain τ [N m]",
+def _plane_series(plane: str, s: str) -> tuple[Series, Series]:
+    """The plane's angles [deg] and moments [N m]: two entities, so each plot has one unit."""
+    return (
+        Series(
+            f"plots/{plane}/angles_deg",
+            (f"theta_{s}", f"zeta_{s}", f"lean_target_{s}"),
+            ("tilt θ", "lean ζ", "lean target"),
+            (BLUE, ORANGE, GREY),
+            (DEG,),
         ),
-        (BLUE, ORANGE, GREY, PURPLE, RED, GREEN),
-        (DEG, DEG, DEG, 1.0, 1.0, 1.0),
+        Series(
+            f"plots/{plane}/moments_nm",
+            (f"tau_p_{s}", f"tau_R_{s}", f"tau_{s}"),
+            ("interaction τ_p", "hip τ_R", "drivetrain τ"),
+            (PURPLE, RED, GREEN),
+        ),
     )
 
 
 SERIES: tuple[Series, ...] = (
     Series(E.SPEED, ("speed", "speed_cmd"), ("speed", "command speed"), (BLUE, ORANGE)),
-    _plane_series("sagittal", "f"),
-    _plane_series("frontal", "l"),
+    *_plane_series("sagittal", "f"),
+    *_plane_series("frontal", "l"),
     Series(
-        E.YAW,
-        ("twist", "twist_target", "psi", "psi_dot", "tau_z"),
-        (
-            "twist δ [deg]",
-            "twist target [deg]",
-            "heading ψ [deg]",
-            "yaw rate [deg/s]",
-            "spin torque τ_z [N m]",
-        ),
-        (ORANGE, GREY, BLUE, CYAN, PURPLE),
-        (DEG, DEG, DEG, DEG, 1.0),
+        f"{E.YAW}/angles_deg",
+        ("twist", "twist_target", "psi"),
+        ("twist δ", "twist target", "heading ψ"),
+        (ORANGE, GREY, BLUE),
+        (DEG,),
     ),
+    Series(f"{E.YAW}/rate_deg_s", ("psi_dot",), ("yaw rate",), (CYAN,), (DEG,)),
+    Series(f"{E.YAW}/torque_nm", ("tau_z",), ("spin torque τ_z",), (PURPLE,)),
     Series(E.WALL_FORCE, ("f_wall_f", "f_wall_l"), ("forward", "left"), (RED, PURPLE)),
 )
 """Every time series logged each step (200 Hz) but the motors (:data:`MOTORS`): one entity
-each, one named instance per field. One entity per plot, not per signal: the SDK's cost is per
-chunk and per row of each entity (a row id and a time each), hardly per value."""
+each, one named instance per field. One entity per plot (one unit each), not per signal: the
+SDK's cost is per chunk and per row of each entity (a row id and a time each), hardly per
+value."""
 
 MOTORS = Series(
     E.DRIVETRAIN,

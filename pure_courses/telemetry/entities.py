@@ -27,10 +27,10 @@ Over simulated time (timeline ``sim_time``, a duration in seconds):
         a marker for every event so far (infractions red);
     ``plots/speed_mps``
         [speed, command speed] [m/s];
-    ``plots/{plane}``
-        [tilt θ, lean ζ, lean target] [deg], [interaction τ_p, hip τ_R, drivetrain τ] [N m];
-    ``plots/yaw``
-        [twist δ, twist target, heading ψ] [deg], [yaw rate] [deg/s], [spin torque τ_z] [N m];
+    ``plots/{plane}/angles_deg``, ``plots/{plane}/moments_nm``
+        [tilt θ, lean ζ, lean target] [deg]; [interaction τ_p, hip τ_R, drivetrain τ] [N m];
+    ``plots/yaw/angles_deg``, ``plots/yaw/rate_deg_s``, ``plots/yaw/torque_nm``
+        [twist δ, twist target, heading ψ] [deg]; [yaw rate] [deg/s]; [spin torque τ_z] [N m];
     ``plots/drivetrain``
         [motor 1, 2, 3, +limit, −limit] [N m];
     ``plots/contact/clearance_m``, ``plots/contact/wall_force_n``
@@ -97,7 +97,7 @@ LOG_INFRACTIONS = "log/infractions"
 LOG_EVENTS = "log/events"
 SCORE_CARD = "run/score_card"
 
-YAW = "plots/yaw"
+YAW = "plots/yaw"  # angles_deg, rate_deg_s, torque_nm below it (one unit per plot)
 DRIVETRAIN = "plots/drivetrain"  # instances: motor 1, 2, 3, +limit, -limit
 CLEARANCE = "plots/contact/clearance_m"
 WALL_FORCE = "plots/contact/wall_force_n"

@@ -140,22 +140,29 @@ def test_speed_series_is_every_frame_and_its_maximum_is_the_runs(recorded_run):
 
 def test_plane_series_in_display_units(recorded_run):
     frames = recorded_run.frames
-    times, sag = recorded_run.contents.rows("/plots/sagittal", "Scalars:scalars")
+    times, sag = recorded_run.contents.rows("/plots/sagittal/angles_deg", "Scalars:scalars")
     np.testing.assert_array_equal(times, [_ns(f.t) for f in frames])
     np.testing.assert_allclose([a[1] for a in sag], [math.degrees(f.plane_f[2]) for f in frames])
     np.testing.assert_allclose([a[0] for a in sag], [math.degrees(f.plane_f[1]) for f in frames])
     np.testing.assert_allclose([a[2] for a in sag], [math.degrees(f.target[0]) for f in frames])
-    np.testing.assert_array_equal([a[3] for a in sag], [f.tau_p[0] for f in frames])
-    np.testing.assert_array_equal([a[5] for a in sag], [f.tau[0] for f in frames])
-    _, frontal = recorded_run.contents.rows("/plots/frontal", "Scalars:scalars")
-    np.testing.assert_array_equal([m[3] for m in frontal], [f.tau_p[1] for f in frames])
-    np.testing.assert_array_equal([m[4] for m in frontal], [f.tau_R[1] for f in frames])
-    _, yaw = recorded_run.contents.rows(f"/{E.YAW}", "Scalars:scalars")
+    times, sag_m = recorded_run.contents.rows("/plots/sagittal/moments_nm", "Scalars:scalars")
+    np.testing.assert_array_equal(times, [_ns(f.t) for f in frames])
+    np.testing.assert_array_equal([m[0] for m in sag_m], [f.tau_p[0] for f in frames])
+    np.testing.assert_array_equal([m[2] for m in sag_m], [f.tau[0] for f in frames])
+    _, frontal = recorded_run.contents.rows("/plots/frontal/moments_nm", "Scalars:scalars")
+    np.testing.assert_array_equal([m[0] for m in frontal], [f.tau_p[1] for f in frames])
+    np.testing.assert_array_equal([m[1] for m in frontal], [f.tau_R[1] for f in frames])
+    _, yaw = recorded_run.contents.rows(f"/{E.YAW}/angles_deg", "Scalars:scalars")
     np.testing.assert_allclose([y[0] for y in yaw], [math.degrees(f.twist) for f in frames])
     np.testing.assert_allclose([y[2] for y in yaw], [math.degrees(f.psi) for f in frames])
-    np.testing.assert_array_equal([y[4] for y in yaw], [f.tau[2] for f in frames])
-    names = recorded_run.contents.static["/plots/sagittal"]["SeriesLines:names"]
-    assert names[0].startswith("tilt") and names[3].startswith("interaction") and len(names) == 6
+    _, rate = recorded_run.contents.rows(f"/{E.YAW}/rate_deg_s", "Scalars:scalars")
+    np.testing.assert_allclose([y[0] for y in rate], [math.degrees(f.psi_dot) for f in frames])
+    _, spin = recorded_run.contents.rows(f"/{E.YAW}/torque_nm", "Scalars:scalars")
+    np.testing.assert_array_equal([y[0] for y in spin], [f.tau[2] for f in frames])
+    names = recorded_run.contents.static["/plots/sagittal/angles_deg"]["SeriesLines:names"]
+    assert names[0].startswith("tilt") and len(names) == 3
+    names = recorded_run.contents.static["/plots/sagittal/moments_nm"]["SeriesLines:names"]
+    assert names[0].startswith("interaction") and len(names) == 3
     times, clearance = recorded_run.contents.rows(f"/{E.CLEARANCE}", "Scalars:scalars", True)
     by_time = {_ns(f.t): f for f in frames}
     assert clearance == [by_time[int(t)].clearance for t in times]
@@ -267,8 +274,9 @@ def test_blueprint_is_in_the_file_and_shows_what_was_logged(recorded_run):
     entities = set(recorded_run.contents.static) | set(recorded_run.contents.temporal)
     for origin in views["TimeSeries"]:  # every plot shows something that was logged
         assert any(e == origin or e.startswith(origin + "/") for e in entities), origin
-    for plane in ("sagittal", "frontal"):
-        assert f"/plots/{plane}" in views["TimeSeries"]  # the plots grouped by plane
+    for plane in ("sagittal", "frontal"):  # the plots grouped by plane, one unit per plot
+        assert f"/plots/{plane}/angles_deg" in views["TimeSeries"]
+        assert f"/plots/{plane}/moments_nm" in views["TimeSeries"]
     plotted = [e for e in recorded_run.contents.temporal if e.startswith("/plots/")]
     for entity in plotted:  # and every logged series has a plot
         assert any(entity == o or entity.startswith(o + "/") for o in views["TimeSeries"]), entity
