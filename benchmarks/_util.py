@@ -24,9 +24,6 @@ def fmt_us(seconds: float) -> str:
 
 def hot_path() -> str:
     """One line saying whether this process runs the compiled hot path or the sources."""
-    from pure_courses._speedups import compiled_modules
+    from pure_courses._speedups import describe
 
-    n = len(compiled_modules())
-    if n:
-        return f"hot path: {n} compiled modules"
-    return "hot path: pure Python (nothing compiled, or PURE_COURSES_PURE_PYTHON=1)"
+    return f"hot path: {describe()}"

@@ -22,7 +22,14 @@ import sys
 import warnings
 from pathlib import Path
 
-__all__ = ["ENV_PURE_PYTHON", "compiled_modules", "install_guard", "source_digest", "status"]
+__all__ = [
+    "ENV_PURE_PYTHON",
+    "compiled_modules",
+    "describe",
+    "install_guard",
+    "source_digest",
+    "status",
+]
 
 ENV_PURE_PYTHON = "PURE_COURSES_PURE_PYTHON"
 PACKAGE_DIR = Path(__file__).resolve().parent
@@ -95,6 +102,17 @@ def source_digest(source: Path) -> str:
 def compiled_modules() -> list[str]:
     """The modules that run compiled in this process."""
     return [name for name, how in _STATUS.items() if how == "compiled"]
+
+
+def describe() -> str:
+    """How this process runs the hot path, as decided at import: ``"15 compiled modules"``,
+    ``"12 of 15 modules compiled, the others run from source"`` or ``"pure Python"``."""
+    compiled = len(compiled_modules())
+    if compiled and compiled == len(_STATUS):
+        return f"{compiled} compiled modules"
+    if compiled:
+        return f"{compiled} of {len(_STATUS)} modules compiled, the others run from source"
+    return "pure Python"
 
 
 class _SourceFirst(importlib.abc.MetaPathFinder):

@@ -156,18 +156,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_USER_ERROR, f"{self.prog}: {message} (see {self.prog} --help)\n")
 
 
-def _version() -> str:
-    from pure_courses import __version__, _speedups
+class _VersionAction(argparse.Action):
+    """``--version``: the version and how this process runs the hot path (worked out only when
+    asked, from what the package decided at import)."""
 
-    status = _speedups.status()
-    compiled = sum(how == "compiled" for how in status.values())
-    if compiled and compiled == len(status):
-        hot = f"{compiled} compiled modules"
-    elif compiled:
-        hot = f"{compiled} of {len(status)} modules compiled, the others run from source"
-    else:
-        hot = "pure Python"
-    return f"pure-courses {__version__} (hot path: {hot})"
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from pure_courses import __version__, _speedups
+
+        print(f"pure-courses {__version__} (hot path: {_speedups.describe()})")
+        parser.exit()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -181,8 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--version",
-        action="version",
-        version=_version(),
+        action=_VersionAction,
         help="show the version and whether the hot path runs compiled, then exit",
     )
     sub = parser.add_subparsers(title="commands", metavar="COMMAND", parser_class=_Parser)

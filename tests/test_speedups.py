@@ -132,12 +132,25 @@ def test_compiled_and_source_runs_give_identical_frames(course):
     assert compiled["reason"] in ("goal", "stopped")
 
 
-def test_version_says_how_the_hot_path_runs(capsys, monkeypatch):
-    from pure_courses.cli import main
+def _version(pure: bool) -> str:
+    env = dict(os.environ)
+    env.pop(_speedups.ENV_PURE_PYTHON, None)
+    if pure:
+        env[_speedups.ENV_PURE_PYTHON] = "1"
+    out = subprocess.run(
+        [sys.executable, "-m", "pure_courses.cli", "--version"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=120,
+    )
+    return out.stdout.strip()
 
-    monkeypatch.setenv(_speedups.ENV_PURE_PYTHON, "1")
-    assert main(["--version"]) == 0
-    out = capsys.readouterr().out
-    assert out.startswith("pure-courses ")
-    # Forced to the sources: nothing counts as compiled, whatever this install built.
-    assert out.rstrip().endswith("(hot path: pure Python)")
+
+def test_version_says_how_the_process_runs_the_hot_path():
+    forced = _version(pure=True)
+    assert forced.startswith("pure-courses ") and forced.endswith("(hot path: pure Python)")
+    if (_speedups.PACKAGE_DIR / _speedups.MANIFEST).exists():
+        assert _version(pure=False).endswith(f"(hot path: {_speedups.describe()})")
+        assert "compiled" in _version(pure=False)
