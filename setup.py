@@ -48,12 +48,12 @@ def _source(module: str) -> Path:
     return HERE.joinpath(*module.split(".")).with_suffix(".py")
 
 
-def _digest(path: Path) -> str:
-    """The digest the package checks at import (``pure_courses/_speedups.py``, stdlib only)."""
+def _load_speedups():
+    """``pure_courses/_speedups.py`` (stdlib only), for the digest the package checks at import."""
     spec = importlib.util.spec_from_file_location("_speedups", HERE / "pure_courses/_speedups.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
-    return module.source_digest(path)
+    return module
 
 
 class OptionalBuildExt(build_ext):
@@ -65,15 +65,16 @@ class OptionalBuildExt(build_ext):
             self.parallel = os.cpu_count() or 1
 
     def run(self) -> None:
+        self._built: set[str] = set()  # compiled (or up to date) in this build
         try:
             super().run()
         except Exception as exc:  # no compiler, no headers...
             self._skip(exc)
             return
-        built = {}
-        for ext in self.extensions:
-            if Path(self.get_ext_fullpath(ext.name)).exists():
-                built[ext.name] = _digest(_source(ext.name))
+        # Only what this build compiled: a module that failed keeps no entry, so an older
+        # compiled copy of it left in place is never taken for the current source.
+        digest = _load_speedups().source_digest
+        built = {name: digest(_source(name)) for name in sorted(self._built)}
         name = COMPILED[0]  # the package directory is the module's ancestor by its depth
         out = Path(self.get_ext_fullpath(name)).parents[name.count(".") - 1] / MANIFEST
         out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
@@ -83,6 +84,8 @@ class OptionalBuildExt(build_ext):
         the old one loaded keeps its copy (rewriting a loaded shared object can crash it)."""
         if not str(outfile).endswith(tuple(EXTENSION_SUFFIXES)):
             return super().copy_file(infile, outfile, *args, **kwargs)
+        if not Path(infile).exists():  # it did not compile (already said): nothing to put
+            return outfile, 0
         tmp = f"{outfile}.tmp{os.getpid()}"
         shutil.copyfile(infile, tmp)
         os.replace(tmp, outfile)
@@ -93,6 +96,8 @@ class OptionalBuildExt(build_ext):
             super().build_extension(ext)
         except Exception as exc:
             self._skip(exc, ext.name)
+        else:
+            self._built.add(ext.name)
 
     @staticmethod
     def _skip(exc: Exception, name: str = "the hot path") -> None:
