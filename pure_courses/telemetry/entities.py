@@ -55,8 +55,6 @@ __all__ = [
     "DEVICE",
     "DRIVETRAIN",
     "EVENT_MARKS",
-    "FOOTPRINT",
-    "HEADING",
     "INFRACTION_KINDS",
     "LOG_EVENTS",
     "LOG_INFRACTIONS",
@@ -82,8 +80,6 @@ TIMELINE = "sim_time"  # duration timeline [s of simulated time]
 MAP = "map"
 COURSE = "map/course"  # every line of the course (one strip each) and the start arrow
 DEVICE = "map/device"  # footprint disc and heading arrow: one entity, two archetypes
-FOOTPRINT = DEVICE
-HEADING = DEVICE
 TRAIL = "map/device/trail"
 TRAIL_RECENT = "map/device/trail/recent"
 EVENT_MARKS = "map/events"

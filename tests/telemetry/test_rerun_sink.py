@@ -101,7 +101,7 @@ def test_course_geometry_is_static(recorded_run):
 
 def test_footprint_trajectory_ends_at_the_final_position(recorded_run):
     result, frames = recorded_run.result, recorded_run.frames
-    times, centers = recorded_run.contents.rows(f"/{E.FOOTPRINT}", "Ellipsoids3D:centers", True)
+    times, centers = recorded_run.contents.rows(f"/{E.DEVICE}", "Ellipsoids3D:centers", True)
     centers = np.array(centers)
     assert times[-1] == _ns(result.t)
     assert centers[-1][0] == np.float32(result.x)
@@ -116,7 +116,7 @@ def test_footprint_trajectory_ends_at_the_final_position(recorded_run):
     start = recorded_run.sim.course.start
     assert math.hypot(centers[0][0] - start.x, centers[0][1] - start.y) < 0.01
     # The heading arrow starts at the footprint and points along psi.
-    _, vectors = recorded_run.contents.rows(f"/{E.HEADING}", "Arrows3D:vectors", True)
+    _, vectors = recorded_run.contents.rows(f"/{E.DEVICE}", "Arrows3D:vectors", True)
     psi = frames[-1].psi
     assert math.atan2(vectors[-1][1], vectors[-1][0]) == pytest.approx(
         math.atan2(math.sin(psi), math.cos(psi)), abs=1e-5

@@ -146,7 +146,7 @@ def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_c
     _, speeds = contents.rows(f"/{E.SPEED}", "Scalars:scalars")
     assert max(s[0] for s in speeds) == card["metrics"]["max_speed_mps"]
     # The footprint ends where the run ended (the end event carries the place).
-    _, centers = contents.rows(f"/{E.FOOTPRINT}", "Ellipsoids3D:centers", True)
+    _, centers = contents.rows(f"/{E.DEVICE}", "Ellipsoids3D:centers", True)
     _, events = contents.rows(f"/{E.LOG_EVENTS}", "TextLog:text", True)
     end = re.match(r"\w+ at \(([-\d.]+), ([-\d.]+)\) m", events[-1])
     assert end and np.allclose(centers[-1][:2], [float(end[1]), float(end[2])], atol=0.006)
