@@ -23,12 +23,17 @@ process) is reported apart.
 
 Table 3, the sink alone: the same run's frames fed to a sink without the loop (its own cost, free
 of what the load and the loop's caches add): open, per frame, close, process CPU, as a share of
-the loop's CPU. The files go to a temporary directory.
+the loop's CPU. The files go to a temporary directory: every recording to a new file, as a batch
+with ``--rerun-dir`` or a user keeping each run has it (the last one is removed after its run,
+outside the timed region); ``--overwrite`` writes every recording over the same file, as repeated
+``pure-courses run ... --rerun out.rrd`` does, which adds the file system's cost of truncating the
+old file (on this machine's ext4 with ``discard``, ~1 ms and more per MB) to the recorded runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import statistics
 import tempfile
@@ -62,6 +67,21 @@ def one_run(course, rrd: Path | None) -> tuple[float, float, float, float, int]:
     return wall, cpu, main, result.t, result.steps
 
 
+class Files:
+    """Where the recordings go: a new file each time (the previous one removed), or, with
+    ``overwrite``, always the same one."""
+
+    def __init__(self, tmp: str, overwrite: bool) -> None:
+        self.tmp, self.overwrite, self.last = Path(tmp), overwrite, None
+        self._n = itertools.count()
+
+    def next(self, name: str) -> Path:
+        if self.last is not None and not self.overwrite:
+            self.last.unlink(missing_ok=True)
+        self.last = self.tmp / (f"{name}.rrd" if self.overwrite else f"{name}-{next(self._n)}.rrd")
+        return self.last
+
+
 def _clear_caches() -> None:
     from pure_courses.telemetry import prebuilt, rerun
 
@@ -70,14 +90,15 @@ def _clear_caches() -> None:
     rerun.course_chunks.cache_clear()
 
 
-def fixed_cost(course, rrd: Path, repeat: int) -> tuple[float, float, float, float]:
+def fixed_cost(course, files: Files, repeat: int) -> tuple[float, float, float, float]:
     """(cold wall, cold cpu, warm wall, warm cpu) [s] to open and close a recording with no
-    frame; warm: the fastest of ``repeat``. The empty file stays at ``rrd``."""
+    frame; warm: the fastest of ``repeat``. The last empty file stays (``files.last``)."""
     from pure_courses.telemetry.rerun import RerunSink
 
     sim = _simulation(course)
 
     def once() -> tuple[float, float]:
+        rrd = files.next("empty")
         t0, c0 = time.perf_counter(), time.process_time()
         RerunSink(sim, str(rrd)).close()
         return time.perf_counter() - t0, time.process_time() - c0
@@ -98,7 +119,7 @@ class _Frames:
         self.frames.append(frame)
 
 
-def sink_alone(course, rrd: Path, repeat: int) -> tuple[float, float, float, int]:
+def sink_alone(course, files: Files, repeat: int) -> tuple[float, float, float, int]:
     """The sink's own process CPU [s] on the recorded frames of a run, without the loop:
     (open, frames, close, number of frames), the fastest of ``repeat``."""
     from pure_courses.telemetry.rerun import RerunSink
@@ -109,6 +130,7 @@ def sink_alone(course, rrd: Path, repeat: int) -> tuple[float, float, float, int
     sim.run()
     samples = []
     for _ in range(repeat):
+        rrd = files.next("alone")
         c0 = time.process_time()
         sink = RerunSink(sim, str(rrd))
         c1 = time.process_time()
@@ -143,12 +165,19 @@ def main() -> None:
         "--courses", nargs="+", default=["braking", "turn-left-0.9", "slalom", "indoor"]
     )
     ap.add_argument("--repeat", type=int, default=11)
+    ap.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="record every run over the same file (default: a new file each run)",
+    )
     args = ap.parse_args()
     load0 = os.getloadavg()
     t0 = time.perf_counter()
     import rerun  # noqa: F401  (what the first --rerun of a process pays)
 
-    print(f"import rerun: {time.perf_counter() - t0:.3f} s (once per process)\n")
+    print(f"import rerun: {time.perf_counter() - t0:.3f} s (once per process)")
+    where = "over the same file (--overwrite)" if args.overwrite else "each to a new file"
+    print(f"recorded runs: {where}\n")
     print(
         f"{'course':14s} {'sim s':>6s} {'wall off':>8s} {'wall on':>8s} {'wall +':>6s} "
         f"{'paired':>6s} {'cpu off':>8s} {'cpu on':>7s} {'cpu +':>6s} {'main +':>7s} "
@@ -158,13 +187,14 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for name in args.courses:
             course = load_course(courses_dir() / f"{name}.yaml")
-            rrd = Path(tmp) / f"{name}.rrd"
+            files = Files(tmp, args.overwrite)
             one_run(course, None)  # warm caches (designs, imports, the prebuilt chunks)
-            one_run(course, rrd)
+            one_run(course, files.next(name))
             off, on = [], []
             for _ in range(args.repeat):
                 off.append(one_run(course, None))
-                on.append(one_run(course, rrd))
+                on.append(one_run(course, files.next(name)))
+            rrd = files.last
             # Load from other processes only ever adds time: the fastest of the repeats is the
             # best estimate of a run's own cost (the paired ratio shows the spread).
             w0, w1 = (min(r[0] for r in runs) for runs in (off, on))
@@ -181,10 +211,10 @@ def main() -> None:
                 f"{_pct(c1, c0):>6s} {1e3 * (m1 - m0):5.1f}ms {1e3 * sdk:4.1f}ms "
                 f"{size:5.2f} {size / (sim_s / 60.0):10.2f} {data:3d}+{blueprint:<3d}"
             )
-            empty = Path(tmp) / "empty.rrd"
-            cost = fixed_cost(course, empty, args.repeat)
+            cost = fixed_cost(course, files, args.repeat)
+            empty = files.last
             fixed.append((name, w0, c0, cost, (*chunks_in(empty), empty.stat().st_size)))
-            alone.append((name, c0, sink_alone(course, Path(tmp) / "alone.rrd", args.repeat)))
+            alone.append((name, c0, sink_alone(course, files, args.repeat)))
     print("\nfixed cost: open and close a recording with no frame (fastest of the repeats)")
     print(
         f"{'course':14s} {'cold wall':>9s} {'cold cpu':>9s} {'warm wall':>9s} {'warm cpu':>9s} "

@@ -1,19 +1,20 @@
-"""Frames to Arrow columns: the numbers of a chunk, the plotted series, the column builders.
+"""Frames to Arrow columns: the plotted series and the column builders.
 
-Each frame gives a tuple of numbers (:func:`row`: keeping these rather than the frames spares the
-garbage collector); a chunk of them becomes one ``(rows, len(FIELDS))`` float array, and every
-plotted entity of :data:`SERIES` is a slice of it, scaled to display units. The SDK's archetype
-helpers (``rr.Scalars.columns`` ...) convert through Python objects, one row or strip at a time;
-here the Arrow arrays are built from numpy in one go, with the SDK's own component descriptors and
-types, so a chunk costs about one native ``send_arrow_chunk`` call per entity and nothing per row.
+Each frame gives its numbers (:data:`~pure_courses.telemetry.framerows.FIELDS`, kept packed by
+:class:`~pure_courses.telemetry.framerows.FrameRows`); a chunk of them becomes one
+``(rows, len(FIELDS))`` float array, and every plotted entity of :data:`SERIES` is a slice of it,
+scaled to display units. The SDK's archetype helpers (``rr.Scalars.columns`` ...) convert
+through Python objects, one row or strip at a time; here the Arrow arrays are built from numpy in
+one go, with the SDK's own component descriptors and types, so a chunk costs about one native
+chunk per entity and nothing per row in Python.
 """
 
 from __future__ import annotations
 
 import math
-import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,7 @@ import rerun as rr
 
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.entities import BLUE, CYAN, GREEN, GREY, ORANGE, PURPLE, RED, RGB
+from pure_courses.telemetry.framerows import COLUMN, FIELDS
 
 __all__ = [
     "ARROW_ORIGINS",
@@ -51,8 +53,6 @@ __all__ = [
     "ns",
     "partition",
     "rgba",
-    "row",
-    "rows_array",
     "scalars",
     "strips",
     "texts",
@@ -63,44 +63,6 @@ __all__ = [
 ]
 
 DEG = 180.0 / math.pi  # [deg/rad]
-
-FIELDS = (
-    *("step", "t", "x", "y", "psi", "speed", "speed_cmd", "psi_dot", "twist", "clearance"),
-    *("theta_f", "zeta_f", "theta_l", "zeta_l"),
-    *("lean_target_f", "lean_target_l", "twist_target", "tau_R_f", "tau_R_l", "tau_p_f", "tau_p_l"),
-    *("tau_f", "tau_l", "tau_z", "m1", "m2", "m3", "f_wall_f", "f_wall_l"),
-)
-"""What a frame contributes to a chunk (SI units, as in :class:`~pure_courses.sim.Frame`)."""
-
-COLUMN = {name: i for i, name in enumerate(FIELDS)}
-"""Column of each field in a chunk's array."""
-
-
-_ROW = struct.Struct(f"<{len(FIELDS)}d")
-_pack = _ROW.pack
-
-
-def row(f: Any) -> bytes:
-    """One frame as the numbers of :data:`FIELDS` (same order), packed as float64: a chunk's
-    rows joined are its array (:func:`rows_array`) without a conversion per number."""
-    pf, pl = f.plane_f, f.plane_l  # [phi, theta, zeta, phi_dot, theta_dot, zeta_dot]
-    # fmt: off
-    return _pack(
-        f.step, f.t, f.x, f.y, f.psi, f.speed, f.speed_cmd, f.psi_dot, f.twist, f.clearance,
-        pf[1], pf[2], pl[1], pl[2],
-        *f.target,
-        *f.tau_R,
-        *f.tau_p,
-        *f.tau,
-        *f.motors,
-        *f.f_wall,
-    )
-    # fmt: on
-
-
-def rows_array(rows: Sequence[bytes]) -> np.ndarray:
-    """``(len(rows), len(FIELDS))`` array of :func:`row` results."""
-    return np.frombuffer(b"".join(rows), dtype="<f8").reshape(len(rows), len(FIELDS))
 
 
 @dataclass(frozen=True)
@@ -114,12 +76,12 @@ class Series:
     colors: tuple[RGB, ...]
     scales: tuple[float, ...] = (1.0,)
 
-    @property
+    @cached_property
     def index(self) -> list[int]:
         """Columns of the fields in a chunk's array."""
         return [COLUMN[f] for f in self.fields]
 
-    @property
+    @cached_property
     def scale(self) -> np.ndarray:
         """The factor of each field (display units)."""
         return np.broadcast_to(np.asarray(self.scales, dtype=np.float64), (len(self.fields),))

@@ -5,11 +5,11 @@ opens a recording with the default blueprint (:mod:`~pure_courses.telemetry.blue
 once and static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`)
 and the series styles; the blueprint and the static course are built once per course and process
 and sent as prebuilt native chunks (:mod:`~pure_courses.telemetry.prebuilt`). During the run it
-keeps each frame's numbers (:func:`~pure_courses.telemetry.columns.row`, packed bytes, not the
-frame) and, every ``chunk_s`` of simulated time, sends the buffered rows as columns, one native
-``send_arrow_chunk`` per entity with Arrow arrays built from numpy
-(:mod:`~pure_courses.telemetry.columns`): a ``log`` per step costs ~100 µs and would dominate a
-run. Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
+keeps each frame's numbers (:class:`~pure_courses.telemetry.framerows.FrameRows`, compiled with
+the hot path: packed bytes, not the frame) and, every ``chunk_s`` of simulated time, sends the
+buffered rows as columns: a native chunk per entity, with Arrow arrays built from numpy
+(:mod:`~pure_courses.telemetry.columns`), all of a send's chunks handed to the SDK in one call.
+A ``log`` per step costs ~100 µs and would dominate a run. Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
 (:data:`FILE_CHUNK_S`: every chunk costs the SDK the same per entity, whatever its rows). At the
 end it logs the score card and closes the recording (a file gets its footer). The sink only reads
 frames: it changes nothing in the run.
@@ -68,6 +68,7 @@ from pure_courses.telemetry.eventlog import (
     level,
     mark_color,
 )
+from pure_courses.telemetry.framerows import FrameRows
 from pure_courses.telemetry.prebuilt import (
     CACHE_SIZE,
     Capture,
@@ -100,7 +101,6 @@ Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.
 ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
 
 _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
-_row = C.row
 
 _PIECE_STYLE = {  # a closed trail piece's colour and width, sent with its strip
     C.STRIP_COLORS: C.colors([TRAIL_COLOR]),
@@ -164,6 +164,8 @@ class RerunSink:
         if chunk_s is None:
             chunk_s = LIVE_CHUNK_S if self.target.live else FILE_CHUNK_S
         self.chunk_rows = max(1, round(chunk_s / sim.config.dt))
+        self._frames = FrameRows(self, self.chunk_rows, MAP_EVERY, SENS_EVERY)
+        self.on_frame = self._frames.on_frame  # what the loop calls: no Python frame between
         self._score_card: ScoreCardSource | None = score_card
         self.paths: list[Path] = []
         self.viewer_pid: int | None = None
@@ -175,35 +177,17 @@ class RerunSink:
     # ------------------------------------------------------------------ observer protocol
     def on_start(self, sim: Any) -> None:
         """A run begins; after earlier frames (a restart) a new recording begins."""
-        if self._rec is None or self._seen >= 0:
+        if self._rec is None or self._frames.seen >= 0:
             self._restart()
 
     def on_frame(self, frame: Any) -> None:
         """Keep the frame's numbers (packed bytes, not the frame); send the chunk when it is
-        full. Keeping the frames themselves and reading them in bulk at the send costs the loop
-        more than it saves here: ~2000 live frames per chunk keep the allocator from reusing the
-        memory of the last step's frame, and every step of the loop then runs on cold memory
-        (slalom: +25 ms of the interpreter's CPU in the loop, measured)."""
-        step = frame.step
-        if step <= self._seen:  # the run was reset, or the recording closed (_seen = inf)
-            self._restart()
-        self._seen = step
-        rows = self._rows
-        rows.append(_row(frame))
-        if frame.events:
-            self._events.extend(frame.events)
-        if frame.indicator_red != self._red:
-            self._red_changes.append((frame.t, frame.indicator_red))
-            self._red = frame.indicator_red
-        if self._track_projected:
-            self._projected_last = frame.projected
-            if step % MAP_EVERY == 0:
-                self._projected.append(frame.projected)
-        if step >= self._sens_next:
-            self._sens_next = step + SENS_EVERY
-            self._sample_sensitivities(round(frame.t * 1e9))
-        if len(rows) >= self.chunk_rows:
-            self._flush()
+        full (:meth:`FrameRows.on_frame <pure_courses.telemetry.framerows.FrameRows.on_frame>`,
+        which the loop calls directly). Keeping the frames themselves and reading them in bulk at
+        the send costs the loop more than it saves here: ~2000 live frames per chunk keep the
+        allocator from reusing the memory of the last step's frame, and every step of the loop
+        then runs on cold memory (slalom: +25 ms of the interpreter's CPU in the loop, measured)."""
+        self._frames.on_frame(frame)
 
     def on_end(self, sim: Any, result: Any) -> None:
         """Send what is left and the score card; close the recording."""
@@ -230,12 +214,14 @@ class RerunSink:
             self._flush()
             self._close_trail()
             self._send_sensitivities()
+            self._submit()
             card = self._resolve_score_card()
             if card is not None:
                 self._log_score_card(card)
+                self._submit()  # late infractions
         finally:
             self._rec = None
-            self._seen = math.inf  # a frame after the close begins a new recording
+            self._frames.close()  # a frame after the close begins a new recording
             _OPEN.discard(self)
             try:
                 rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
@@ -280,19 +266,13 @@ class RerunSink:
         # the active one), without waiting for the sink to take the blueprint.
         rec.send_blueprint(prebuilt_blueprint(sim.course), make_active=False, make_default=True)
         self._rec = rec
-        self._native = rec.to_native()
         _OPEN.add(self)
-        self._seen: float = -1  # step of the last frame received (inf once closed)
-        self._rows: list[bytes] = []  # the chunk: columns.row() of each frame
-        self._events: list[Any] = []  # the chunk's events
-        self._projected: list[Any] = []  # the chunk's projected positions, every MAP_EVERY steps
-        self._projected_last: Any = None
-        self._red = tuple(False for _ in sim.course.indicators)
-        self._red_changes: list[tuple[float, tuple[bool, ...]]] = []
         self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
+        red = tuple(False for _ in sim.course.indicators)
+        self._frames.begin(red, self._track_projected, bool(self._sens_keys))
+        self._pending: list[Any] = []  # native chunks not handed to the SDK yet
         self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
         self._sens_last: tuple[int, list[float]] | None = None  # the last sample
-        self._sens_next = 0 if self._sens_keys else math.inf  # step of the next sample
         self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row sent
         self._piece = 0
         self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
@@ -303,24 +283,31 @@ class RerunSink:
         # The properties and the static course (prebuilt once per course), in one call.
         radius = float(sim.loop.params.footprint_radius_m)
         static = course_chunks(sim.course, radius, self._sens_keys)
-        send_chunks([*property_chunks(recording_properties(sim)), *static], rec)
-        self._color_state: list[bool | None] = [None] * len(self._red)  # as last logged
-        self._send_indicator_colors([(0.0, self._red)])
+        self._color_state: list[bool | None] = [None] * len(red)  # as last logged
+        self._send_indicator_colors([(0.0, red)])
+        send_chunks([*property_chunks(recording_properties(sim)), *static, *self._pending], rec)
+        self._pending = []
 
     # ------------------------------------------------------------------ chunks
     def _send(self, entity: str, times: pa.Array, components: dict[Any, pa.Array]) -> None:
         """One chunk of ``entity``: rows at ``times`` (``sim_time``), ``{descriptor: column}``
-        (what ``send_columns`` sends, without its per-call conversion)."""
-        bindings.send_arrow_chunk(
-            entity, timelines={E.TIMELINE: times}, components=components, recording=self._native
+        (what ``send_columns`` sends, without its per-call conversion); handed to the SDK with
+        the others of its send (:meth:`_submit`)."""
+        self._pending.append(
+            bindings.ChunkInternal.from_columns(entity, {E.TIMELINE: times}, components)
         )
 
+    def _submit(self) -> None:
+        """Hand the chunks of this send to the SDK, in one call."""
+        if self._pending and self._rec is not None:
+            send_chunks(self._pending, self._rec)
+        self._pending = []
+
     def _flush(self) -> None:
-        """Send the chunk: every buffered row, as columns, one call per entity."""
-        if not self._rows or self._rec is None:
+        """Send the chunk: every buffered row, as columns, a native chunk per entity."""
+        a, events, red_changes, projected = self._frames.take()
+        if not len(a) or self._rec is None:
             return
-        a = C.rows_array(self._rows)
-        self._rows = []
         ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
         times = C.times(ns)
         for s in C.SERIES:
@@ -331,19 +318,20 @@ class RerunSink:
         motors[:, 3], motors[:, 4] = limit, -limit
         self._send(C.MOTORS.path, times, {C.SCALARS: C.scalars(motors)})
         steps = a[:, _STEP].astype(np.int64)
-        self._send_map(a, steps, ns)
+        self._send_map(a, steps, ns, projected)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
         if self._sens_keys:
             self._sample_sensitivities(int(ns[-1]), end=True)
-        if self._events:
-            events, self._events = self._events, []
+        if events:
             self._log_events(events)
-        if self._red_changes:
-            changes, self._red_changes = self._red_changes, []
-            self._send_indicator_colors(changes)
+        if red_changes:
+            self._send_indicator_colors(red_changes)
         self._last_pose = (int(ns[-1]), float(a[-1, _X]), float(a[-1, _Y]))
+        self._submit()
 
-    def _send_map(self, a: np.ndarray, steps: np.ndarray, ns: np.ndarray) -> None:
+    def _send_map(
+        self, a: np.ndarray, steps: np.ndarray, ns: np.ndarray, projected: list[Any]
+    ) -> None:
         """Footprint, heading, clearance and projected obstacles every MAP_EVERY steps, and the
         chunk's last pose (so the run's final position is in)."""
         on_grid = steps % MAP_EVERY == 0
@@ -361,8 +349,7 @@ class RerunSink:
         self._send(clearance.path, times, {C.SCALARS: C.scalars(a[np.ix_(k, clearance.index)])})
         if not self._track_projected:
             return
-        positions = self._projected + ([] if on_grid[-1] else [self._projected_last])
-        self._projected = []
+        positions = projected + ([] if on_grid[-1] else [self._frames.projected_last])
         p = np.array(positions, dtype=np.float64)  # (rows, obstacle, 2)
         for i, ob in enumerate(self.sim.course.projected_obstacles):
             xyz = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])

@@ -16,6 +16,7 @@ from pure_courses.telemetry import attach_rerun
 from pure_courses.telemetry import columns as C
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.blueprint import make_blueprint
+from pure_courses.telemetry.framerows import BLOCK_ROWS, FrameRows
 from pure_courses.telemetry.prebuilt import prebuilt_blueprint, property_chunks, send_chunks
 from pure_courses.telemetry.rerun import _log_course, course_chunks
 
@@ -151,14 +152,36 @@ def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
             assert [later[t] for t in t1.tolist()] == v1, (entity, component)
 
 
+class _Sink:
+    """What FrameRows calls back, counted."""
+
+    def __init__(self) -> None:
+        self.calls: list[str] = []
+        self.rows: FrameRows | None = None
+
+    def _restart(self) -> None:
+        self.calls.append("restart")
+        self.rows.begin((), False, False)
+
+    def _sample_sensitivities(self, t_ns: int) -> None:
+        self.calls.append(f"sample {t_ns}")
+
+    def _flush(self) -> None:
+        self.calls.append(f"flush {len(self.rows.take()[0])}")
+
+
 def test_rows_pack_every_field_of_a_frame():
     sim = braking_simulation()
     log = FrameLog()
     sim.add_observer(log)
     for _ in range(30):
         sim.step()
-    a = C.rows_array([C.row(f) for f in log.frames])
-    assert a.shape == (30, len(C.FIELDS))
+    rows = FrameRows(_Sink(), 1000, 4, 100)
+    for f in log.frames:
+        rows.on_frame(f)
+    assert rows.count == 30
+    a = rows.take()[0]
+    assert a.shape == (30, len(C.FIELDS)) and rows.count == 0
     f = log.frames[-1]
     expected = {
         "step": f.step,
@@ -173,6 +196,29 @@ def test_rows_pack_every_field_of_a_frame():
     }
     for field, value in expected.items():
         assert a[-1, C.COLUMN[field]] == value, field
+
+
+def test_frame_rows_call_back_the_sink_when_something_is_due():
+    sim = braking_simulation()
+    log = FrameLog()
+    sim.add_observer(log)
+    for _ in range(25):
+        sim.step()
+    sink = _Sink()
+    rows = sink.rows = FrameRows(sink, 10, 4, 100)
+    rows.begin((), True, True)
+    for f in log.frames:
+        rows.on_frame(f)
+    # a sample at the first frame, a flush of every 10 rows, the projected positions every 4th
+    assert sink.calls == [f"sample {round(log.frames[0].t * 1e9)}", "flush 10", "flush 10"]
+    assert rows.count == 5
+    assert rows.projected_last == log.frames[-1].projected
+    assert len(rows.take()[3]) == sum(1 for f in log.frames[20:] if f.step % 4 == 0)
+    rows.on_frame(log.frames[3])  # a step that goes back: a restart, then the frame is kept
+    assert sink.calls[-1] == "restart" and rows.count == 1
+    rows.close()
+    rows.on_frame(log.frames[4])  # a frame after the close begins a new recording
+    assert sink.calls[-1] == "restart"
 
 
 def test_strips_take_each_range_of_points():
@@ -198,3 +244,33 @@ def test_cached_properties_keep_their_types(tmp_path):
     got = [read_properties(tmp_path / f"p{i}.rrd")["p"]["v"] for i in range(len(values))]
     assert [type(v) for v in got] == [bool, int, float]
     assert property_chunks({"p": {"v": 2}})[0] is property_chunks({"p": {"v": 2}})[0]
+
+
+def test_frame_rows_keep_every_number_across_blocks():
+    """More rows than a block of the compiled buffer: every number in order (compiled or not)."""
+    from pure_courses.sim import Frame
+
+    n = 2 * BLOCK_ROWS + 7
+    values = np.arange(n * len(C.FIELDS), dtype=np.float64).reshape(n, len(C.FIELDS)) + 0.5
+    values[:, 0] = np.arange(n)  # steps
+    col = C.COLUMN
+
+    def frame(r: np.ndarray) -> Frame:
+        v = {name: float(r[i]) for name, i in col.items()}
+        plane = lambda s: (0.0, v[f"theta_{s}"], v[f"zeta_{s}"], 0.0, 0.0, 0.0)  # noqa: E731
+        return Frame(
+            int(r[0]), v["t"], v["x"], v["y"], v["psi"], 0.0, 0.0, v["speed"], v["speed_cmd"],
+            v["psi_dot"], plane("f"), plane("l"), v["twist"],
+            (v["lean_target_f"], v["lean_target_l"], v["twist_target"]),
+            (v["tau_R_f"], v["tau_R_l"]), (v["tau_p_f"], v["tau_p_l"]),
+            (v["tau_f"], v["tau_l"], v["tau_z"]), (v["m1"], v["m2"], v["m3"]),
+            (v["f_wall_f"], v["f_wall_l"]), False, v["clearance"], (), (), (),
+        )  # fmt: skip
+
+    rows = FrameRows(_Sink(), 10 * n, 4, 10**9)
+    for r in values:
+        rows.on_frame(frame(r))
+    a = rows.take()[0]
+    np.testing.assert_array_equal(a, values)
+    rows.on_frame(frame(values[0] + np.eye(1, len(C.FIELDS), 0)[0] * n))  # the next chunk
+    np.testing.assert_array_equal(rows.take()[0][0, 1:], values[0, 1:])
