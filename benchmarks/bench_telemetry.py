@@ -2,10 +2,17 @@
 
     .venv/bin/python benchmarks/bench_telemetry.py [--courses braking indoor ...] [--repeat 11]
 
-Each run is what ``pure-courses run COURSE`` does (scripted nominal rider, HACS3, score keeper
-attached), with and without the .rrd sink, alternated ``--repeat`` times in one process so the
-machine's load hits both alike. The timed region of a recorded run is ``attach_rerun`` (opening
-the recording) through ``sim.run()`` returning (the file closed, footer written, complete).
+Table 0, the command: ``pure-courses run COURSE`` and ``pure-courses run COURSE --rerun
+out.rrd`` as a user runs them (a new process each, start-up and imports included), alternated
+``--cli-repeat`` times after one untimed run of each (which fills the prebuilt cache, see
+``pure_courses.telemetry.prebuilt``); wall time, fastest and median, and the median ratio of
+back-to-back pairs.
+
+Tables 1–3 look inside one process. Each run is what ``pure-courses run COURSE`` does (scripted
+nominal rider, HACS3, score keeper attached), with and without the .rrd sink, alternated
+``--repeat`` times so the machine's load hits both alike. The timed region of a recorded run is
+``attach_rerun`` (opening the recording) through ``sim.run()`` returning (the file closed, footer
+written, complete).
 
 Table 1, per course: the fastest of the repeats (load from other processes only adds time) of
 wall time and of process CPU time (the SDK's encoder and writer threads included), the increase
@@ -17,9 +24,10 @@ on a loaded one they add to it. Size: the .rrd per simulated minute.
 
 Table 2, the fixed cost: opening and closing a recording with no frame (blueprint, static
 course, properties, score card, file footer), wall and process CPU, the fastest of the repeats;
-"cold" is the first recording of a course in a process (the blueprint and static course are built
-then, see ``pure_courses.telemetry.prebuilt``), "warm" every later one. ``import rerun`` (once per
-process) is reported apart.
+"cold" is the very first recording of a course (the blueprint and static course are built through
+the SDK's classes, then kept on disk), "new proc." the first recording of a course in a process
+that finds them on disk, "warm" every later one. What a process imports to record (once) is
+reported apart: the telemetry modules with the prebuilt cache, and ``rerun`` without it.
 
 Table 3, the sink alone: the same run's frames fed to a sink without the loop (its own cost, free
 of what the load and the loop's caches add): open, per frame, close, process CPU, as a share of
@@ -35,7 +43,10 @@ from __future__ import annotations
 import argparse
 import itertools
 import os
+import shutil
 import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -82,17 +93,25 @@ class Files:
         return self.last
 
 
-def _clear_caches() -> None:
-    from pure_courses.telemetry import prebuilt, rerun
+def _clear_caches(disk: bool) -> None:
+    """Forget this process's prebuilt content; with ``disk``, the cache on disk too."""
+    from pure_courses.telemetry import prebuilt
 
-    prebuilt.prebuilt_blueprint.cache_clear()
-    prebuilt._property_chunk.cache_clear()
-    rerun.course_chunks.cache_clear()
+    for cached in (
+        prebuilt.blueprint_chunks,
+        prebuilt.course_chunks,
+        prebuilt._prebuilt,
+        prebuilt._property_chunk,
+    ):
+        cached.cache_clear()
+    if disk:
+        shutil.rmtree(prebuilt.cache_dir(), ignore_errors=True)
 
 
-def fixed_cost(course, files: Files, repeat: int) -> tuple[float, float, float, float]:
-    """(cold wall, cold cpu, warm wall, warm cpu) [s] to open and close a recording with no
-    frame; warm: the fastest of ``repeat``. The last empty file stays (``files.last``)."""
+def fixed_cost(course, files: Files, repeat: int) -> tuple[float, ...]:
+    """(cold wall, cold cpu, new-process wall, new-process cpu, warm wall, warm cpu) [s] to open
+    and close a recording with no frame; warm: the fastest of ``repeat``. The last empty file
+    stays (``files.last``)."""
     from pure_courses.telemetry.rerun import RerunSink
 
     sim = _simulation(course)
@@ -103,10 +122,55 @@ def fixed_cost(course, files: Files, repeat: int) -> tuple[float, float, float, 
         RerunSink(sim, str(rrd)).close()
         return time.perf_counter() - t0, time.process_time() - c0
 
-    _clear_caches()
+    _clear_caches(disk=True)
     cold = once()
+    fresh = []
+    for _ in range(max(1, repeat // 3)):
+        _clear_caches(disk=False)
+        fresh.append(once())
     warm = [once() for _ in range(repeat)]
-    return (*cold, min(w for w, _ in warm), min(c for _, c in warm))
+    best = [min(w for w, _ in runs) for runs in (fresh, warm)]
+    return (*cold, best[0], min(c for _, c in fresh), best[1], min(c for _, c in warm))
+
+
+def _import_time(module: str) -> float:
+    """Seconds a new process takes to import ``module`` (after numpy and the package)."""
+    code = (
+        "import time, numpy, pure_courses.sim; t = time.perf_counter(); "
+        f"import {module}; print(time.perf_counter() - t)"
+    )
+    runs = [
+        float(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             check=True).stdout)
+        for _ in range(3)
+    ]  # fmt: skip
+    return min(runs)
+
+
+def _command() -> list[str]:
+    script = Path(sys.executable).with_name("pure-courses")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "pure_courses.cli"]
+
+
+def cli_runs(name: str, tmp: str, repeat: int) -> tuple[float, float, float, float, float]:
+    """(fastest off, fastest on, median off, median on, median paired ratio) [s] of the command
+    without and with ``--rerun``."""
+
+    def once(rerun: bool) -> float:
+        args = [*_command(), "run", name]
+        if rerun:
+            args += ["--rerun", str(Path(tmp) / f"cli-{name}.rrd")]
+        t0 = time.perf_counter()
+        subprocess.run(args, check=True, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - t0
+
+    once(False), once(True)  # the prebuilt cache filled, the files in the page cache
+    off, on = [], []
+    for _ in range(repeat):
+        off.append(once(False))
+        on.append(once(True))
+    paired = statistics.median(b / a for a, b in zip(off, on, strict=True))
+    return min(off), min(on), statistics.median(off), statistics.median(on), paired
 
 
 class _Frames:
@@ -165,6 +229,7 @@ def main() -> None:
         "--courses", nargs="+", default=["braking", "turn-left-0.9", "slalom", "indoor"]
     )
     ap.add_argument("--repeat", type=int, default=11)
+    ap.add_argument("--cli-repeat", type=int, default=5, help="runs of each command (table 0)")
     ap.add_argument(
         "--overwrite",
         action="store_true",
@@ -172,10 +237,29 @@ def main() -> None:
     )
     args = ap.parse_args()
     load0 = os.getloadavg()
-    t0 = time.perf_counter()
-    import rerun  # noqa: F401  (what the first --rerun of a process pays)
+    tmp_dir = tempfile.TemporaryDirectory()
+    tmp = tmp_dir.name
+    from pure_courses.telemetry.prebuilt import CACHE_ENV
 
-    print(f"import rerun: {time.perf_counter() - t0:.3f} s (once per process)")
+    os.environ[CACHE_ENV] = str(Path(tmp) / "cache")  # this run's, not the user's
+    if args.cli_repeat > 0:
+        print(f"the command, with and without --rerun (new processes, {args.cli_repeat} each):")
+        print(
+            f"{'course':14s} {'off':>7s} {'on':>7s} {'+':>5s} {'median off':>10s} "
+            f"{'median on':>9s} {'+':>5s} {'paired':>6s}"
+        )
+        for name in args.courses:
+            a, b, ma, mb, paired = cli_runs(name, tmp, args.cli_repeat)
+            print(
+                f"{name:14s} {a:6.3f}s {b:6.3f}s {_pct(b, a):>5s} {ma:9.3f}s {mb:8.3f}s "
+                f"{_pct(mb, ma):>5s} {100 * (paired - 1):+5.0f}%"
+            )
+        print()
+    print(
+        "imports to record, once per process: the telemetry modules "
+        f"{_import_time('pure_courses.telemetry.rerun'):.3f} s; rerun "
+        f"{_import_time('rerun'):.3f} s (what a process without the prebuilt cache adds)"
+    )
     where = "over the same file (--overwrite)" if args.overwrite else "each to a new file"
     print(f"recorded runs: {where}\n")
     print(
@@ -184,7 +268,7 @@ def main() -> None:
         f"{'SDK':>6s} {'MB':>5s} {'MB/sim min':>10s} {'chunks':>7s}"
     )
     fixed, alone = [], []
-    with tempfile.TemporaryDirectory() as tmp:
+    with tmp_dir:
         for name in args.courses:
             course = load_course(courses_dir() / f"{name}.yaml")
             files = Files(tmp, args.overwrite)
@@ -217,13 +301,15 @@ def main() -> None:
             alone.append((name, c0, sink_alone(course, files, args.repeat)))
     print("\nfixed cost: open and close a recording with no frame (fastest of the repeats)")
     print(
-        f"{'course':14s} {'cold wall':>9s} {'cold cpu':>9s} {'warm wall':>9s} {'warm cpu':>9s} "
-        f"{'wall/loop':>9s} {'cpu/loop':>9s} {'chunks':>7s} {'kB':>5s}"
+        f"{'course':14s} {'cold wall':>9s} {'cold cpu':>9s} {'new proc.':>9s} {'cpu':>7s} "
+        f"{'warm wall':>9s} {'warm cpu':>9s} {'wall/loop':>9s} {'cpu/loop':>9s} {'chunks':>7s} "
+        f"{'kB':>5s}"
     )
-    for name, w0, c0, (cw, cc, ww, wc), (data, blueprint, size) in fixed:
+    for name, w0, c0, (cw, cc, nw, nc, ww, wc), (data, blueprint, size) in fixed:
         print(
-            f"{name:14s} {1e3 * cw:7.1f}ms {1e3 * cc:7.1f}ms {1e3 * ww:7.1f}ms {1e3 * wc:7.1f}ms "
-            f"{100 * ww / w0:8.0f}% {100 * wc / c0:8.0f}% {data:3d}+{blueprint:<3d} {size / 1e3:5.0f}"
+            f"{name:14s} {1e3 * cw:7.1f}ms {1e3 * cc:7.1f}ms {1e3 * nw:7.1f}ms {1e3 * nc:5.1f}ms "
+            f"{1e3 * ww:7.1f}ms {1e3 * wc:7.1f}ms {100 * ww / w0:8.0f}% {100 * wc / c0:8.0f}% "
+            f"{data:3d}+{blueprint:<3d} {size / 1e3:5.0f}"
         )
     print("\nthe sink alone on a run's recorded frames (process CPU, fastest of the repeats):")
     print(f"{'course':14s} {'open ms':>8s} {'µs/frame':>9s} {'close ms':>9s} {'total/loop':>10s}")

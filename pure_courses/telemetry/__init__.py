@@ -8,8 +8,10 @@
 * :mod:`~pure_courses.telemetry.properties`: what makes a file explain itself.
 * :mod:`~pure_courses.telemetry.cli`: ``pure-courses replay`` and the ``--rerun`` arguments.
 
-The package imports ``rerun`` only when a sink or a blueprint is first used, so the command line
-stays fast; the physics and control core never imports it.
+A recording imports only the SDK's native module (``rerun_bindings``, :mod:`~pure_courses.telemetry.sdk`):
+the ``rerun`` package's classes (0.25–0.35 s to import) build the blueprint and the static course
+once, and those are then kept on disk (:mod:`~pure_courses.telemetry.prebuilt`). The physics and
+control core never imports either.
 """
 
 from __future__ import annotations

@@ -15,15 +15,14 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Any
 
 import numpy as np
 import pyarrow as pa
-import rerun as rr
 
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.entities import BLUE, CYAN, GREEN, GREY, ORANGE, PURPLE, RED, RGB
 from pure_courses.telemetry.framerows import COLUMN, FIELDS
+from pure_courses.telemetry.sdk import descriptor
 
 __all__ = [
     "ARROW_ORIGINS",
@@ -47,7 +46,9 @@ __all__ = [
     "STRIPS",
     "STRIP_COLORS",
     "STRIP_RADII",
+    "STRIP_TYPE",
     "TEXT",
+    "VEC3_TYPE",
     "Series",
     "colors",
     "ns",
@@ -167,36 +168,28 @@ def times(stamps_ns: np.ndarray | Sequence[int]) -> pa.Array:
     return pa.Array.from_buffers(_DURATION, len(stamps), [None, pa.py_buffer(stamps)])
 
 
-def _descriptors(archetype: Any) -> dict[str, rr.ComponentDescriptor]:
-    """``{component name: descriptor}`` of an archetype's columns, as the SDK describes them."""
-    return {c.component_descriptor().component: c.component_descriptor() for c in archetype}
-
-
-_ORIGIN = [[0.0, 0.0, 0.0]]
-_ARROWS = _descriptors(rr.Arrows3D.columns(origins=_ORIGIN, vectors=[[1.0, 0.0, 0.0]]))
-_ELLIPSOIDS = _descriptors(rr.Ellipsoids3D.columns(centers=_ORIGIN, colors=[GREY]))
-_POINTS = _descriptors(rr.Points3D.columns(positions=_ORIGIN, colors=[GREY], labels=["x"]))
-_STRIPS = _descriptors(rr.LineStrips3D.columns(strips=[_ORIGIN], colors=[GREY], radii=[0.1]))
-_TEXT_LOG = _descriptors(rr.TextLog.columns(text=["x"], level=["INFO"]))
-SCALARS = _descriptors(rr.Scalars.columns(scalars=[0.0]))["Scalars:scalars"]
-ELLIPSOID_CENTERS = _ELLIPSOIDS["Ellipsoids3D:centers"]
-ELLIPSOID_COLORS = _ELLIPSOIDS["Ellipsoids3D:colors"]
-BOX_CENTERS = _descriptors(rr.Boxes3D.columns(centers=_ORIGIN))["Boxes3D:centers"]
-ARROW_ORIGINS = _ARROWS["Arrows3D:origins"]
-ARROW_VECTORS = _ARROWS["Arrows3D:vectors"]
-STRIPS = _STRIPS["LineStrips3D:strips"]
-STRIP_COLORS = _STRIPS["LineStrips3D:colors"]
-STRIP_RADII = _STRIPS["LineStrips3D:radii"]
-POINT_POSITIONS = _POINTS["Points3D:positions"]
-POINT_COLORS = _POINTS["Points3D:colors"]
-POINT_LABELS = _POINTS["Points3D:labels"]
-TEXT = _TEXT_LOG["TextLog:text"]
-LEVEL = _TEXT_LOG["TextLog:level"]
-_DOCUMENT = _descriptors(rr.TextDocument("x", media_type="text/markdown").as_component_batches())
-DOCUMENT_TEXT = _DOCUMENT["TextDocument:text"]
-DOCUMENT_MEDIA_TYPE = _DOCUMENT["TextDocument:media_type"]
-_VEC3 = rr.components.Translation3DBatch(_ORIGIN).as_arrow_array().type
-_STRIP = rr.components.LineStrip3DBatch([_ORIGIN]).as_arrow_array().type
+# The SDK's descriptors and Arrow types of what is sent (``tests/telemetry/test_prebuilt.py``
+# checks each against the archetypes' own): written out, so a recording needs no ``import rerun``.
+SCALARS = descriptor("Scalars", "scalars", "Scalar")
+ELLIPSOID_CENTERS = descriptor("Ellipsoids3D", "centers", "Translation3D")
+ELLIPSOID_COLORS = descriptor("Ellipsoids3D", "colors", "Color")
+BOX_CENTERS = descriptor("Boxes3D", "centers", "Translation3D")
+ARROW_ORIGINS = descriptor("Arrows3D", "origins", "Position3D")
+ARROW_VECTORS = descriptor("Arrows3D", "vectors", "Vector3D")
+STRIPS = descriptor("LineStrips3D", "strips", "LineStrip3D")
+STRIP_COLORS = descriptor("LineStrips3D", "colors", "Color")
+STRIP_RADII = descriptor("LineStrips3D", "radii", "Radius")
+POINT_POSITIONS = descriptor("Points3D", "positions", "Position3D")
+POINT_COLORS = descriptor("Points3D", "colors", "Color")
+POINT_LABELS = descriptor("Points3D", "labels", "Text")
+TEXT = descriptor("TextLog", "text", "Text")
+LEVEL = descriptor("TextLog", "level", "TextLogLevel")
+DOCUMENT_TEXT = descriptor("TextDocument", "text", "Text")
+DOCUMENT_MEDIA_TYPE = descriptor("TextDocument", "media_type", "MediaType")
+VEC3_TYPE = pa.list_(pa.field("item", pa.float32(), nullable=False), 3)
+"""A 3-D point or vector (``Translation3D``, ``Position3D``, ``Vector3D``)."""
+STRIP_TYPE = pa.list_(pa.field("item", VEC3_TYPE, nullable=False))
+"""A line strip (``LineStrip3D``)."""
 
 
 def partition(values: pa.Array, lengths: Sequence[int] | np.ndarray) -> pa.ListArray:
@@ -214,7 +207,7 @@ def _rows(values: pa.Array, per_row: int = 1) -> pa.ListArray:
 def vec3(points: np.ndarray) -> pa.Array:
     """``(n, 3)`` points as n 3-D vectors (float32), not yet split into rows."""
     flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
-    return pa.FixedSizeListArray.from_arrays(flat, type=_VEC3)
+    return pa.FixedSizeListArray.from_arrays(flat, type=VEC3_TYPE)
 
 
 def scalars(values: np.ndarray) -> pa.ListArray:
@@ -252,4 +245,4 @@ def strips(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> pa.ListArra
     np.cumsum(lengths, out=offsets[1:])
     # index of every point of every strip: its strip's start plus its place in the strip
     index = np.repeat(bounds[:, 0] - offsets[:-1], lengths) + np.arange(offsets[-1])
-    return _rows(pa.ListArray.from_arrays(offsets, vec3(points[index]), type=_STRIP))
+    return _rows(pa.ListArray.from_arrays(offsets, vec3(points[index]), type=STRIP_TYPE))

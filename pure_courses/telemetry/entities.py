@@ -115,6 +115,13 @@ GREY, DARK, TAPE_YELLOW, CYAN = (150, 150, 150), (70, 70, 70), (235, 200, 30), (
 LILAC, LILAC_LIGHT, DEVICE_FILL = (200, 120, 200), (200, 120, 200, 140), (40, 110, 220, 110)
 TRAIL_COLOR = BLUE
 
+HEADING_ARROW_M = 0.45  # [m] length of the heading arrow
+TRAIL_RADIUS_M = 0.012  # [m] half width of the trail line
+MARK_RADIUS_M = 0.06  # [m] event markers
+
+# Heights [m] of the layers on the floor (z up), so nothing z-fights.
+Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.01, 0.02, 0.04
+
 
 def indicator_entity(i: int) -> str:
     """Indicator disc ``i``."""

@@ -1,54 +1,68 @@
-"""What every recording of a course begins with, built once per process as native chunks.
+"""What every recording of a course begins with, built once and kept: native chunks on disk.
 
 A recording opens with the blueprint (:mod:`~pure_courses.telemetry.blueprint`) and the static
-course; both depend only on the course (and the scheme's sensitivities and the footprint), and
-building them through the SDK's archetypes and blueprint classes costs ~15 ms of Python per
-recording — more than the whole braking run's loop. Here they are built once per course and
-process (a batch with ``--rerun-dir`` records many runs of few courses): what the SDK classes
-would log is captured (:class:`Capture`), turned into the SDK's native chunks
-(``rerun_bindings.ChunkInternal``: one per entity, the same descriptors and Arrow arrays ``rr.log``
-would send) and each new recording is handed the same chunks in one ``send_chunks`` call.
+course (:mod:`~pure_courses.telemetry.course_static`); both depend only on the course (and the
+scheme's sensitivities and the footprint). Building them through the SDK's archetypes and
+blueprint classes costs ~15 ms of Python, and importing those classes (``import rerun``) another
+0.25–0.35 s per process — more than a whole recorded run. So they are built once: what the SDK
+classes would log is captured (:class:`Capture`: per entity, the descriptors and Arrow arrays
+``rr.log`` would send), kept in memory for the process (:data:`CACHE_SIZE` courses) and on disk
+for the next processes (:func:`cache_dir`: one Arrow IPC file per course, named by a SHA-256 of
+everything the content depends on — the course, footprint and sensitivities, the package and
+SDK versions, the sources that draw it), and each recording is handed the same native chunks
+(``rerun_bindings.ChunkInternal``) in one ``send_chunks`` call. A process that finds them on
+disk never imports ``rerun``; a missing, stale or unreadable file is built again and replaced
+(written atomically; a cache directory that cannot be written is only not used).
 
-:class:`PrebuiltBlueprint` is a ``BlueprintLike`` for ``RecordingStream.save`` /
-``connect_grpc(default_blueprint=...)``: the SDK still creates the blueprint store and sends it
-as the default blueprint; the prebuilt chunks fill it (on the ``blueprint`` timeline at 0, where
-the SDK's blueprint classes log).
+:class:`PrebuiltBlueprint` is a ``BlueprintLike`` for ``RecordingStream.send_blueprint`` /
+``save(default_blueprint=...)`` (the tests compare it with the SDK's own blueprint);
+:meth:`~pure_courses.telemetry.sdk.Recording.send_blueprint` takes its chunks.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+import os
 from collections.abc import Callable, Iterable, Sequence
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
-import rerun as rr
 import rerun_bindings as bindings
 
 from pure_courses.course import Course
-from pure_courses.telemetry.blueprint import make_blueprint
 
 __all__ = [
+    "CACHE_ENV",
     "CACHE_SIZE",
     "Capture",
     "Message",
     "PrebuiltBlueprint",
+    "blueprint_chunks",
+    "cache_dir",
     "capture",
     "chunks_of",
     "components",
+    "course_chunks",
     "prebuilt_blueprint",
     "property_chunks",
     "send_chunks",
 ]
 
-Components = dict[rr.ComponentDescriptor, pa.Array]
+Components = dict[Any, pa.Array]  # {rerun_bindings.ComponentDescriptor: array}
 Message = tuple[str, Components, bool]  # (entity path, components, static)
 Chunk = Any  # rerun_bindings.ChunkInternal
 
 CACHE_SIZE = 16  # courses kept per process
+CACHE_ENV = "PURE_COURSES_CACHE_DIR"  # where the prebuilt content is kept (see cache_dir)
+FORMAT = 1  # of the files; a change makes every file stale
 BLUEPRINT_TIMELINE = "blueprint"  # the sequence timeline blueprints are logged on (at 0)
 _ONE_ROW = np.array([0, 0], dtype=np.int32)
+_HERE = Path(__file__).parent
+_SOURCES = ("blueprint.py", "course_static.py", "columns.py", "entities.py", "prebuilt.py")
 
 
 def components(entity: Any) -> Components:
@@ -106,7 +120,7 @@ def chunks_of(messages: Iterable[Message], timelines: dict[str, pa.Array] | None
 
 
 def send_chunks(chunks: Sequence[Chunk], recording: Any) -> None:
-    """Queue ``chunks`` on ``recording`` (a ``RecordingStream``) in one call."""
+    """Queue ``chunks`` on ``recording`` (anything with ``to_native()``) in one call."""
     if chunks:
         bindings.send_chunks(chunks, recording=recording.to_native())
 
@@ -124,12 +138,145 @@ class PrebuiltBlueprint:
         send_chunks(self.chunks, stream)
 
 
+# ---------------------------------------------------------------------- the cache on disk
+
+
+def cache_dir() -> Path:
+    """Where prebuilt content is kept: ``$PURE_COURSES_CACHE_DIR``, else
+    ``$XDG_CACHE_HOME/pure-courses``, else ``~/.cache/pure-courses`` (a ``rerun`` folder in it)."""
+    root = os.environ.get(CACHE_ENV)
+    if not root:
+        xdg = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        root = str(Path(xdg) / "pure-courses")
+    return Path(root) / "rerun"
+
+
+@lru_cache(maxsize=1)
+def _sources_digest() -> str:
+    """SHA-256 of what the content is made with: the sources that draw it, the versions."""
+    from pure_courses import __version__
+
+    h = hashlib.sha256(f"format {FORMAT} pure-courses {__version__}\n".encode())
+    h.update(bindings.version().encode())
+    for name in _SOURCES:
+        h.update((_HERE / name).read_bytes())
+    return h.hexdigest()
+
+
+def _key(kind: str, *parts: Any) -> str:
+    h = hashlib.sha256(f"{_sources_digest()} {kind}\n".encode())
+    for part in parts:
+        h.update(repr(part).encode())
+    return h.hexdigest()
+
+
+def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
+    """``messages`` as one Arrow record batch: a column per component (one row: its values),
+    its entity, staticness and descriptor in the column's metadata. Atomic (write, rename)."""
+    fields, columns = [], []
+    for m, (entity, comps, static) in enumerate(messages):
+        for d, array in comps.items():
+            meta = {
+                "message": str(m),
+                "entity": entity,
+                "static": "1" if static else "0",
+                "component": d.component,
+                "archetype": d.archetype or "",
+                "component_type": d.component_type or "",
+            }
+            column = _one_row(array)
+            fields.append(pa.field(f"{m}:{d.component}", column.type, metadata=meta))
+            columns.append(column)
+    meta = {"key": key, "messages": json.dumps([[e, s] for e, _, s in messages])}
+    schema = pa.schema(fields, metadata=meta)
+    batch = pa.record_batch(columns, schema=schema)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+    try:
+        with pa.OSFile(str(tmp), "wb") as sink, pa.ipc.new_file(sink, schema) as writer:
+            writer.write_batch(batch)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def _read(path: Path, key: str) -> list[Message] | None:
+    """The messages in ``path``, or ``None`` if it is missing, unreadable or not ``key``'s."""
+    try:
+        data = path.read_bytes()
+        batch = pa.ipc.open_file(pa.BufferReader(data)).read_all().combine_chunks()
+        meta = batch.schema.metadata or {}
+        if meta.get(b"key", b"").decode() != key:
+            return None
+        messages: list[Message] = [
+            (entity, {}, bool(static)) for entity, static in json.loads(meta[b"messages"])
+        ]
+        for field, column in zip(batch.schema, batch.columns, strict=True):
+            f = {k.decode(): v.decode() for k, v in (field.metadata or {}).items()}
+            d = bindings.ComponentDescriptor(
+                f["component"],
+                archetype=f["archetype"] or None,
+                component_type=f["component_type"] or None,
+            )
+            messages[int(f["message"])][1][d] = column.chunk(0).flatten()
+        return messages
+    except (OSError, ValueError, KeyError, IndexError, TypeError, pa.ArrowException):
+        return None
+
+
+def _messages(kind: str, parts: tuple, build: Callable[[], list[Message]]) -> list[Message]:
+    """What ``build`` captures, from the cache on disk if it is there (else built and kept)."""
+    key = _key(kind, *parts)
+    path = cache_dir() / f"{kind}-{key[:40]}.arrow"
+    messages = _read(path, key)
+    if messages is None:
+        messages = build()
+        try:
+            _write(path, key, messages)
+        except OSError:  # a cache that cannot be written is only not used
+            pass
+    return messages
+
+
+def _build_blueprint(course: Course) -> list[Message]:
+    from pure_courses.telemetry.blueprint import make_blueprint  # imports rerun.blueprint
+
+    return capture(make_blueprint(course)._log_to_stream)
+
+
+def _build_course(course: Course, footprint_radius: float, sens_keys: tuple) -> list[Message]:
+    from pure_courses.telemetry.course_static import log_course  # imports rerun
+
+    return capture(lambda log: log_course(log, course, footprint_radius, sens_keys))
+
+
 @lru_cache(maxsize=CACHE_SIZE)
+def blueprint_chunks(course: Course) -> tuple:
+    """The default blueprint of ``course`` (:func:`~pure_courses.telemetry.blueprint.make_blueprint`)
+    as native chunks at ``blueprint`` = 0, built once per course (kept on disk)."""
+    messages = _messages("blueprint", (course,), lambda: _build_blueprint(course))
+    return chunks_of(messages, {BLUEPRINT_TIMELINE: pa.array([0], pa.int64())})
+
+
 def prebuilt_blueprint(course: Course) -> PrebuiltBlueprint:
-    """The default blueprint of ``course`` (:func:`~pure_courses.telemetry.blueprint.make_blueprint`),
-    built once per course and process."""
-    messages = capture(make_blueprint(course)._log_to_stream)
-    return PrebuiltBlueprint(chunks_of(messages, {BLUEPRINT_TIMELINE: pa.array([0], pa.int64())}))
+    """:func:`blueprint_chunks` as a ``BlueprintLike`` (the same object for the same course)."""
+    return _prebuilt(blueprint_chunks(course))
+
+
+@lru_cache(maxsize=CACHE_SIZE)
+def _prebuilt(chunks: tuple) -> PrebuiltBlueprint:
+    return PrebuiltBlueprint(chunks)
+
+
+@lru_cache(maxsize=CACHE_SIZE)
+def course_chunks(course: Course, footprint_radius: float, sens_keys: tuple[str, ...]) -> tuple:
+    """The static content of a recording on ``course`` as native chunks, built once per course
+    (kept on disk): course geometry, shapes and series styles
+    (:func:`~pure_courses.telemetry.course_static.log_course`)."""
+    parts = (course, float(footprint_radius), tuple(sens_keys))
+    return chunks_of(
+        _messages("course", parts, lambda: _build_course(course, footprint_radius, sens_keys))
+    )
 
 
 def property_chunks(properties: dict[str, dict[str, Any]]) -> list[Chunk]:
@@ -148,5 +295,5 @@ def property_chunks(properties: dict[str, dict[str, Any]]) -> list[Chunk]:
 def _property_chunk(name: str, fields: tuple[tuple[str, type, Any], ...]) -> Chunk:
     # The key holds each value's type: True == 1 == 1.0 must not share an Arrow array.
     return bindings.ChunkInternal.from_property(
-        name, {rr.ComponentDescriptor(key): pa.array([value]) for key, _, value in fields}
+        name, {bindings.ComponentDescriptor(key): pa.array([value]) for key, _, value in fields}
     )

@@ -32,32 +32,26 @@ import time
 import uuid
 import weakref
 from collections.abc import Callable, Sequence
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
-import rerun as rr
 import rerun_bindings as bindings
 
-from pure_courses.course import Course
-from pure_courses.course.geometry import circle_outline
 from pure_courses.telemetry import columns as C
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.entities import (
-    BLUE,
-    CYAN,
-    DARK,
-    DEVICE_FILL,
     GREEN,
-    GREY,
-    LILAC,
-    LILAC_LIGHT,
+    HEADING_ARROW_M,
     RED,
     RGB,
-    TAPE_YELLOW,
     TRAIL_COLOR,
+    TRAIL_RADIUS_M,
+    Z_DEVICE,
+    Z_MARKS,
+    Z_PROJECTED,
+    Z_TRAIL,
 )
 from pure_courses.telemetry.eventlog import (
     QUIET_KINDS,
@@ -70,15 +64,13 @@ from pure_courses.telemetry.eventlog import (
 )
 from pure_courses.telemetry.framerows import FrameRows
 from pure_courses.telemetry.prebuilt import (
-    CACHE_SIZE,
-    Capture,
-    capture,
+    blueprint_chunks,
     chunks_of,
-    prebuilt_blueprint,
+    course_chunks,
     property_chunks,
-    send_chunks,
 )
 from pure_courses.telemetry.properties import recording_properties, score_card_properties
+from pure_courses.telemetry.sdk import Recording
 from pure_courses.telemetry.viewer import RerunTarget, parse_target, require_viewer, spawn_viewer
 
 __all__ = ["FILE_CHUNK_S", "LIVE_CHUNK_S", "RerunSink", "attach_rerun"]
@@ -91,12 +83,6 @@ RECENT_EVERY = 20  # [steps] between updates of the open trail piece (10 Hz)
 PIECE_STEPS = 1000  # [steps] per closed trail piece (5 s): one entity (a chunk) each
 SENS_EVERY = 100  # [steps] between reads of the sensitivities (0.5 s)
 FLUSH_TIMEOUT_S = 10.0  # [s] wait for a viewer to take the last rows
-HEADING_ARROW_M = 0.45  # [m] length of the heading arrow
-TRAIL_RADIUS_M = 0.012  # [m] half width of the trail line
-MARK_RADIUS_M = 0.06  # [m] event markers
-
-# Heights [m] of the layers on the floor (z up), so nothing z-fights.
-Z_DISC, Z_PROJECTED, Z_LINES, Z_TRAIL, Z_DEVICE, Z_MARKS = 0.0, 0.002, 0.005, 0.01, 0.02, 0.04
 
 ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
 
@@ -169,7 +155,7 @@ class RerunSink:
         self._score_card: ScoreCardSource | None = score_card
         self.paths: list[Path] = []
         self.viewer_pid: int | None = None
-        self._rec: rr.RecordingStream | None = None
+        self._rec: Recording | None = None
         self._track_projected = bool(sim.course.projected_obstacles)
         self._run = 0
         self._begin()
@@ -195,7 +181,7 @@ class RerunSink:
 
     # ------------------------------------------------------------------ public
     @property
-    def recording(self) -> rr.RecordingStream | None:
+    def recording(self) -> Recording | None:
         """The open recording stream (``None`` once closed)."""
         return self._rec
 
@@ -250,7 +236,7 @@ class RerunSink:
     def _begin(self) -> None:
         sim, t = self.sim, self.target
         # No default properties: the start time goes with the name (one chunk, not two).
-        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4(), send_properties=False)
+        rec = Recording(E.APP_ID, uuid.uuid4())
         start_ns = time.time_ns()
         if t.kind == "file":
             path = self._file_path()
@@ -264,7 +250,7 @@ class RerunSink:
             rec.connect_grpc(t.url)
         # What ``default_blueprint=`` of save/connect_grpc does (the app's default blueprint, not
         # the active one), without waiting for the sink to take the blueprint.
-        rec.send_blueprint(prebuilt_blueprint(sim.course), make_active=False, make_default=True)
+        rec.send_blueprint(blueprint_chunks(sim.course), make_default=True)
         self._rec = rec
         _OPEN.add(self)
         self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
@@ -285,7 +271,7 @@ class RerunSink:
         static = course_chunks(sim.course, radius, self._sens_keys)
         self._color_state: list[bool | None] = [None] * len(red)  # as last logged
         self._send_indicator_colors([(0.0, red)])
-        send_chunks([*property_chunks(recording_properties(sim)), *static, *self._pending], rec)
+        rec.send_chunks([*property_chunks(recording_properties(sim)), *static, *self._pending])
         self._pending = []
 
     # ------------------------------------------------------------------ chunks
@@ -300,7 +286,7 @@ class RerunSink:
     def _submit(self) -> None:
         """Hand the chunks of this send to the SDK, in one call."""
         if self._pending and self._rec is not None:
-            send_chunks(self._pending, self._rec)
+            self._rec.send_chunks(self._pending)
         self._pending = []
 
     def _flush(self) -> None:
@@ -506,122 +492,11 @@ class RerunSink:
             C.DOCUMENT_MEDIA_TYPE: pa.array(["text/markdown"], pa.utf8()),
         }
         chunks = property_chunks({"score_card": score_card_properties(card)})
-        send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])], self._rec)
+        self._rec.send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])])
         # Infractions only the card knows (missed checkpoints) join the log and the map.
         late = late_infractions(card)
         if late:
             self._log_events(late)
-
-
-# ---------------------------------------------------------------------- static content
-
-
-def _course_lines(course: Course) -> list[tuple[str, Any, RGB, float]]:
-    """Every line of ``course`` as ``(label, points, colour, radius)``, in drawing order."""
-
-    def edge_color(edges: str) -> RGB:
-        return DARK if edges == "wall" else TAPE_YELLOW
-
-    (x0, y0), (x1, y1) = course.arena.min, course.arena.max
-    lines: list[tuple[str, Any, RGB, float]] = [
-        ("arena", [(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)], GREY, 0.005)
-    ]
-    lines += [(f"walls[{i}]", w, DARK, 0.03) for i, w in enumerate(course.walls)]
-    lines += [(f"tape[{i}]", t, TAPE_YELLOW, 0.02) for i, t in enumerate(course.tape)]
-    for i, hallway in enumerate(course.hallways):
-        for side, line in zip(("left", "right"), hallway.edge_lines(), strict=True):
-            label = f"hallways[{i}] {side} edge ({hallway.edges})"
-            lines.append((label, line, edge_color(hallway.edges), 0.02))
-    for i, o in enumerate(course.static_obstacles):
-        label = f"static_obstacles[{i}] {o.shape} ({o.edges})"
-        lines.append((label, o.outline(), edge_color(o.edges), 0.025))
-    lines += [(f"gate {i}", g, BLUE, 0.012) for i, g in enumerate(course.checkpoints)]
-    lines.append(("route", course.route, CYAN, 0.008))
-    goal = course.goal
-    lines.append(("goal", circle_outline(goal.center, goal.radius, 48), GREEN, 0.015))
-    for i, ob in enumerate(course.projected_obstacles):
-        lines.append((f"projected_paths[{i}]", ob.track, LILAC, 0.006))
-    return lines
-
-
-def _log_course(
-    log: Capture | rr.RecordingStream,
-    course: Course,
-    footprint_radius: float,
-    sens_keys: tuple[str, ...],
-) -> None:
-    """Everything static a recording of ``course`` begins with, logged (``log.log``) to a
-    :class:`~pure_courses.telemetry.prebuilt.Capture` or a recording stream. Few entities: each
-    is a chunk (the SDK's cost, and the footer's, is per chunk)."""
-    log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-    lines = _course_lines(course)
-    start = course.start
-    heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
-    log.log(
-        E.COURSE,
-        rr.LineStrips3D(
-            [C.xyz(points, Z_LINES) for _, points, _, _ in lines],
-            colors=[color for _, _, color, _ in lines],
-            radii=[radius for _, _, _, radius in lines],
-            labels=[label for label, _, _, _ in lines],
-            show_labels=False,
-        ),
-        rr.Arrows3D(
-            origins=[[start.x, start.y, Z_LINES]],
-            vectors=[heading],
-            colors=[GREY],
-            labels=["start"],
-        ),
-        static=True,
-    )
-    for i, ind in enumerate(course.indicators):
-        log.log(
-            E.indicator_entity(i),
-            rr.Ellipsoids3D(
-                centers=[[*ind.center, Z_DISC]],
-                half_sizes=[[ind.radius, ind.radius, 0.002]],
-                fill_mode="Solid",
-                labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
-                show_labels=False,
-            ),
-            static=True,
-        )
-    for i, ob in enumerate(course.projected_obstacles):
-        if ob.shape == "circle":
-            half = [[ob.radius, ob.radius, 0.003]]
-            shape = rr.Ellipsoids3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
-        else:
-            half = [[ob.size[0] / 2, ob.size[1] / 2, 0.003]]
-            shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
-        log.log(E.projected_entity(i), shape, static=True)
-    r = footprint_radius
-    # Static values shadow temporal ones of the same component: only the styles are static
-    # (the device's centres, origins and vectors are temporal).
-    log.log(
-        E.DEVICE,
-        rr.Ellipsoids3D.from_fields(
-            half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"
-        ),
-        rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]),
-        static=True,
-    )
-    log.log(
-        E.TRAIL_RECENT,
-        rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
-        static=True,
-    )
-    log.log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]), static=True)
-    for s in (*C.SERIES, C.MOTORS, C.CLEARANCE):
-        log.log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)), static=True)
-    if sens_keys:
-        log.log(E.SENSITIVITIES, rr.SeriesLines(names=list(sens_keys)), static=True)
-
-
-@lru_cache(maxsize=CACHE_SIZE)
-def course_chunks(course: Course, footprint_radius: float, sens_keys: tuple[str, ...]) -> tuple:
-    """The static content of a recording on ``course`` as native chunks, built once per process
-    (:mod:`~pure_courses.telemetry.prebuilt`): course geometry, shapes and series styles."""
-    return chunks_of(capture(lambda log: _log_course(log, course, footprint_radius, sens_keys)))
 
 
 def attach_rerun(

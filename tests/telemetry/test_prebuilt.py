@@ -16,9 +16,14 @@ from pure_courses.telemetry import attach_rerun
 from pure_courses.telemetry import columns as C
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.blueprint import make_blueprint
+from pure_courses.telemetry.course_static import log_course
 from pure_courses.telemetry.framerows import BLOCK_ROWS, FrameRows
-from pure_courses.telemetry.prebuilt import prebuilt_blueprint, property_chunks, send_chunks
-from pure_courses.telemetry.rerun import _log_course, course_chunks
+from pure_courses.telemetry.prebuilt import (
+    course_chunks,
+    prebuilt_blueprint,
+    property_chunks,
+    send_chunks,
+)
 
 from .conftest import FrameLog, braking_simulation, read_rrd
 
@@ -69,7 +74,7 @@ def test_prebuilt_static_course_is_what_rr_log_sends(tmp_path):
     sdk, ours = tmp_path / "sdk.rrd", tmp_path / "ours.rrd"
     rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
     rec.save(sdk)
-    _log_course(rec, sim.course, radius, keys)  # the archetypes through rr.log
+    log_course(rec, sim.course, radius, keys)  # the archetypes through rr.log
     rec.flush()
     rec.disconnect()
     rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
