@@ -218,7 +218,11 @@ def _read(path: Path, key: str) -> list[Message] | None:
                 archetype=f["archetype"] or None,
                 component_type=f["component_type"] or None,
             )
-            messages[int(f["message"])][1][d] = column.chunk(0).flatten()
+            row = column.chunk(0)  # one row: the component's values
+            if len(row) != 1 or len(row.values) != row.offsets[1].as_py():
+                return None
+            # .values, not .flatten(): that imports pyarrow.compute (~20 ms per process)
+            messages[int(f["message"])][1][d] = row.values
         return messages
     except (OSError, ValueError, KeyError, IndexError, TypeError, pa.ArrowException):
         return None
