@@ -1,6 +1,7 @@
 """Cost of the Rerun sink: a course run with and without ``--rerun out.rrd``, and the file size.
 
     .venv/bin/python benchmarks/bench_telemetry.py [--courses braking indoor ...] [--repeat 11]
+        [--cli-repeat 15] [--overwrite]
 
 Table 0, the command: ``pure-courses run COURSE`` and ``pure-courses run COURSE --rerun
 out.rrd`` as a user runs them (a new process each, start-up and imports included), alternated
@@ -229,7 +230,7 @@ def main() -> None:
         "--courses", nargs="+", default=["braking", "turn-left-0.9", "slalom", "indoor"]
     )
     ap.add_argument("--repeat", type=int, default=11)
-    ap.add_argument("--cli-repeat", type=int, default=5, help="runs of each command (table 0)")
+    ap.add_argument("--cli-repeat", type=int, default=15, help="runs of each command (table 0)")
     ap.add_argument(
         "--overwrite",
         action="store_true",

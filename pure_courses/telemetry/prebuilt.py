@@ -159,7 +159,10 @@ def _sources_digest() -> str:
     h = hashlib.sha256(f"format {FORMAT} pure-courses {__version__}\n".encode())
     h.update(bindings.version().encode())
     for name in _SOURCES:
-        h.update((_HERE / name).read_bytes())
+        try:
+            h.update((_HERE / name).read_bytes())
+        except OSError:  # an install without the sources: the versions decide alone
+            h.update(f"no {name}".encode())
     return h.hexdigest()
 
 
