@@ -105,8 +105,8 @@ def compiled_modules() -> list[str]:
 
 
 def describe() -> str:
-    """How this process runs the hot path, as decided at import: ``"15 compiled modules"``,
-    ``"12 of 15 modules compiled, the others run from source"`` or ``"pure Python"``."""
+    """How this process runs the hot path, as decided at import: ``"16 compiled modules"``,
+    ``"12 of 16 modules compiled, the others run from source"`` or ``"pure Python"``."""
     compiled = len(compiled_modules())
     if compiled and compiled == len(_STATUS):
         return f"{compiled} compiled modules"
