@@ -116,3 +116,64 @@ def test_a_viewer_that_cannot_start_is_a_one_line_error(monkeypatch):
         PureCoursesError, match=r"viewer exited with code 1 .* use --rerun PATH\.rrd"
     ):
         viewer.spawn_viewer(9124, timeout_s=5.0)
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")  # the receiver writes none
+def test_a_run_streams_to_a_listening_rerun(tmp_path, rerun_cli_env):
+    """``connect=PORT`` streams the run over gRPC: the SDK's headless receiver (``rerun --save``,
+    no viewer, bound to 127.0.0.1) gets the same recording a file would hold."""
+    import signal
+    import subprocess
+    import time
+
+    from pure_courses.telemetry import attach_rerun
+
+    from .conftest import braking_simulation, read_rrd, rerun_binary
+
+    port, received = _free_port(), tmp_path / "received.rrd"
+    receiver = subprocess.Popen(
+        [rerun_binary(), "--bind", "127.0.0.1", "--port", str(port), "--save", str(received)],
+        env=rerun_cli_env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        while True:  # until it listens
+            try:
+                viewer.require_viewer(f"rerun+http://127.0.0.1:{port}/proxy")
+                break
+            except PureCoursesError:
+                if time.monotonic() > deadline or receiver.poll() is not None:
+                    raise
+                time.sleep(0.1)
+        live = braking_simulation()
+        attach_rerun(live, f"connect={port}")
+        result = live.run()
+        size, still = -1, 0
+        while still < 5 and time.monotonic() < deadline + 30:  # the file stops growing
+            time.sleep(0.1)
+            now = received.stat().st_size if received.exists() else -1
+            size, still = now, (still + 1 if now == size and now > 0 else 0)
+    finally:
+        receiver.send_signal(signal.SIGINT)
+        receiver.wait(timeout=30)
+    saved = braking_simulation()
+    attach_rerun(saved, str(tmp_path / "saved.rrd"))
+    assert saved.run().t == result.t
+    got, want = read_rrd(received), read_rrd(tmp_path / "saved.rrd")
+    for c in (got, want):
+        c.static.pop("/__properties")  # start times
+    assert got.static == want.static
+    assert set(got.temporal) == set(want.temporal)
+    for entity in ("/plots/speed_mps", "/map/device"):
+        for component in want.temporal[entity]:
+            assert got.rows(entity, component)[1] == want.rows(entity, component)[1], entity
