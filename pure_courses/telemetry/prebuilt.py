@@ -234,14 +234,18 @@ def _read(path: Path, key: str) -> list[Message] | None:
 def _messages(kind: str, parts: tuple, build: Callable[[], list[Message]]) -> list[Message]:
     """What ``build`` captures, from the cache on disk if it is there (else built and kept)."""
     key = _key(kind, *parts)
-    path = cache_dir() / f"{kind}-{key[:40]}.arrow"
-    messages = _read(path, key)
+    try:
+        path: Path | None = cache_dir() / f"{kind}-{key[:40]}.arrow"
+    except RuntimeError:  # no home directory and no cache directory set: no cache
+        path = None
+    messages = _read(path, key) if path is not None else None
     if messages is None:
         messages = build()
-        try:
-            _write(path, key, messages)
-        except OSError:  # a cache that cannot be written is only not used
-            pass
+        if path is not None:
+            try:
+                _write(path, key, messages)
+            except OSError:  # a cache that cannot be written is only not used
+                pass
     return messages
 
 

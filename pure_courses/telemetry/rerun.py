@@ -1,18 +1,19 @@
 """Rerun sink: a run's frames to an ``.rrd`` file or a viewer (SPEC.md §11).
 
 :class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`. When it is attached it
-opens a recording with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`) and logs,
-once and static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`)
-and the series styles; the blueprint and the static course are built once per course and process
-and sent as prebuilt native chunks (:mod:`~pure_courses.telemetry.prebuilt`). During the run it
-keeps each frame's numbers (:class:`~pure_courses.telemetry.framerows.FrameRows`, compiled with
-the hot path: packed bytes, not the frame) and, every ``chunk_s`` of simulated time, sends the
-buffered rows as columns: a native chunk per entity, with Arrow arrays built from numpy
-(:mod:`~pure_courses.telemetry.columns`), all of a send's chunks handed to the SDK in one call.
-A ``log`` per step costs ~100 µs and would dominate a run. Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file
-(:data:`FILE_CHUNK_S`: every chunk costs the SDK the same per entity, whatever its rows). At the
-end it logs the score card and closes the recording (a file gets its footer). The sink only reads
-frames: it changes nothing in the run.
+opens a recording (:mod:`~pure_courses.telemetry.sdk`: the SDK's native module, no ``import
+rerun``) with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`) and logs, once and
+static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`) and the
+series styles; the blueprint and the static course are built once and kept on disk as native
+chunks (:mod:`~pure_courses.telemetry.prebuilt`). During the run it keeps each frame's numbers,
+not the frame (:class:`~pure_courses.telemetry.framerows.FrameRows`, compiled with the hot
+path), and every ``chunk_s`` of simulated time sends the buffered rows as columns: a native chunk
+per entity, with Arrow arrays built from numpy (:mod:`~pure_courses.telemetry.columns`), all of a
+send's chunks handed to the SDK in one call (a ``log`` per step costs ~100 µs and would dominate
+a run). Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a
+file (:data:`FILE_CHUNK_S`: every chunk costs the SDK the same per entity, whatever its rows). At
+the end it logs the score card and closes the recording (a file gets its footer). The sink only
+reads frames: it changes nothing in the run.
 
 Entity paths and the timeline are those of :mod:`~pure_courses.telemetry.entities`; times are
 the frames' ``t`` rounded to the nanosecond on the ``sim_time`` duration timeline.
@@ -167,7 +168,7 @@ class RerunSink:
             self._restart()
 
     def on_frame(self, frame: Any) -> None:
-        """Keep the frame's numbers (packed bytes, not the frame); send the chunk when it is
+        """Keep the frame's numbers (not the frame); send the chunk when it is
         full (:meth:`FrameRows.on_frame <pure_courses.telemetry.framerows.FrameRows.on_frame>`,
         which the loop calls directly). Keeping the frames themselves and reading them in bulk at
         the send costs the loop more than it saves here: ~2000 live frames per chunk keep the

@@ -170,3 +170,17 @@ def test_the_key_follows_what_the_content_depends_on():
     assert prebuilt._key("course", course, r, ("nu_p",)) == prebuilt._key(
         "course", braking_simulation().course, r, ("nu_p",)
     )
+
+
+def test_no_home_directory_means_no_cache(monkeypatch, tmp_path):
+    from pathlib import Path
+
+    def no_home() -> Path:
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.delenv(prebuilt.CACHE_ENV, raising=False)
+    monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    monkeypatch.setattr(Path, "home", staticmethod(no_home))
+    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
+        f.cache_clear()
+    assert read_rrd(_static(tmp_path, "run.rrd")).static  # recorded all the same
