@@ -47,8 +47,14 @@ def _yaml_text(obj: Any) -> str:
 
 @cache
 def _rerun_version() -> str:
-    """The installed rerun-sdk's version (read once: the package metadata lookup costs ~2 ms)."""
-    try:
+    """The installed rerun-sdk's version, as its native module states it (``rerun_py 0.41.0
+    (...)``; the package metadata lookup costs 1–25 ms, read once either way)."""
+    import rerun_bindings
+
+    words = rerun_bindings.version().split()
+    if len(words) > 1 and words[0] == "rerun_py":
+        return words[1]
+    try:  # pragma: no cover - the native module has always said it so
         return metadata.version("rerun-sdk")
     except metadata.PackageNotFoundError:  # pragma: no cover - rerun-sdk is a dependency
         return "unknown"

@@ -184,3 +184,11 @@ def test_no_home_directory_means_no_cache(monkeypatch, tmp_path):
     for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
         f.cache_clear()
     assert read_rrd(_static(tmp_path, "run.rrd")).static  # recorded all the same
+
+
+def test_the_sdk_version_property_is_the_installed_packages():
+    from importlib import metadata
+
+    from pure_courses.telemetry.properties import _rerun_version
+
+    assert _rerun_version() == metadata.version("rerun-sdk") == rr.__version__
