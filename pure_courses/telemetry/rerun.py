@@ -211,9 +211,10 @@ class RerunSink:
             self._frames.close()  # a frame after the close begins a new recording
             _OPEN.discard(self)
             try:
-                rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+                if self.target.live:  # a viewer gets at most FLUSH_TIMEOUT_S to take the rows
+                    rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
             finally:
-                rec.disconnect()
+                rec.disconnect()  # a file: everything written, then the footer
 
     def __enter__(self) -> RerunSink:
         return self
