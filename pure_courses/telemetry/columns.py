@@ -15,14 +15,17 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
+import nanoarrow as na
 import numpy as np
-import pyarrow as pa
 
 from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.entities import BLUE, CYAN, GREEN, GREY, ORANGE, PURPLE, RED, RGB
 from pure_courses.telemetry.framerows import COLUMN, FIELDS
 from pure_courses.telemetry.sdk import descriptor
+
+Array = Any  # an Arrow array (here nanoarrow's; the SDK takes anything with __arrow_c_array__)
 
 __all__ = [
     "ARROW_ORIGINS",
@@ -49,12 +52,17 @@ __all__ = [
     "STRIP_TYPE",
     "TEXT",
     "VEC3_TYPE",
+    "Array",
     "Series",
+    "as_rows",
+    "color_values",
     "colors",
+    "floats",
     "ns",
     "partition",
     "rgba",
     "scalars",
+    "strings",
     "strips",
     "texts",
     "times",
@@ -159,13 +167,10 @@ def ns(t: float) -> int:
     return round(t * 1e9)
 
 
-_DURATION = pa.duration("ns")
-
-
-def times(stamps_ns: np.ndarray | Sequence[int]) -> pa.Array:
+def times(stamps_ns: np.ndarray | Sequence[int]) -> Array:
     """The ``sim_time`` index of rows at ``stamps_ns`` [ns] (a duration array)."""
     stamps = np.ascontiguousarray(stamps_ns, dtype=np.int64)
-    return pa.Array.from_buffers(_DURATION, len(stamps), [None, pa.py_buffer(stamps)])
+    return na.c_array_from_buffers(_DURATION, len(stamps), [None, stamps])
 
 
 # The SDK's descriptors and Arrow types of what is sent (``tests/telemetry/test_prebuilt.py``
@@ -186,37 +191,70 @@ TEXT = descriptor("TextLog", "text", "Text")
 LEVEL = descriptor("TextLog", "level", "TextLogLevel")
 DOCUMENT_TEXT = descriptor("TextDocument", "text", "Text")
 DOCUMENT_MEDIA_TYPE = descriptor("TextDocument", "media_type", "MediaType")
-VEC3_TYPE = pa.list_(pa.field("item", pa.float32(), nullable=False), 3)
-"""A 3-D point or vector (``Translation3D``, ``Position3D``, ``Vector3D``)."""
-STRIP_TYPE = pa.list_(pa.field("item", VEC3_TYPE, nullable=False))
-"""A line strip (``LineStrip3D``)."""
+VEC3_TYPE = na.c_schema(na.fixed_size_list(na.float32(nullable=False), 3))
+"""A 3-D point or vector (``Translation3D``, ``Position3D``, ``Vector3D``):
+``fixed_size_list<item: float not null>[3]``."""
+STRIP_TYPE = na.c_schema(na.list_(na.Schema(VEC3_TYPE, nullable=False)))
+"""A line strip (``LineStrip3D``): ``list<item: VEC3_TYPE not null>``."""
+_DURATION = na.c_schema(na.duration("ns"))
+_F32 = na.c_schema(na.float32(nullable=False))
+_F64 = na.c_schema(na.float64())
+_U32 = na.c_schema(na.uint32())
+_STRING = na.c_schema(na.string())
 
 
-def partition(values: pa.Array, lengths: Sequence[int] | np.ndarray) -> pa.ListArray:
+def _list_of(item: Any) -> Any:
+    """The type ``list<item: ...>`` of rows of ``item`` values (nullable, as pyarrow makes it)."""
+    return na.c_schema(na.list_(na.Schema(item, nullable=True)))
+
+
+_ROWS_OF = {}  # list type per item format, built once
+
+
+def as_rows(values: Array, offsets: np.ndarray) -> Array:
+    """``values`` as consecutive rows: row ``i`` holds ``values[offsets[i]:offsets[i + 1]]``."""
+    item = values.schema
+    key = (item.format, item.n_children, item.flags)
+    rows = _ROWS_OF.get(key)
+    if rows is None or key[1]:  # nested items: the type from the item itself
+        rows = _list_of(item)
+        if not key[1]:
+            _ROWS_OF[key] = rows
+    return na.c_array_from_buffers(rows, len(offsets) - 1, [None, offsets], children=[values])
+
+
+def partition(values: Array, lengths: Sequence[int] | np.ndarray) -> Array:
     """``values`` split into consecutive rows of ``lengths`` instances each."""
     offsets = np.zeros(len(lengths) + 1, dtype=np.int32)
     np.cumsum(lengths, out=offsets[1:])
-    return pa.ListArray.from_arrays(offsets, values)
+    return as_rows(values, offsets)
 
 
-def _rows(values: pa.Array, per_row: int = 1) -> pa.ListArray:
+def _rows(values: Array, per_row: int = 1) -> Array:
     """``values`` as rows of ``per_row`` instances each."""
-    return pa.ListArray.from_arrays(np.arange(0, len(values) + 1, per_row, dtype=np.int32), values)
+    return as_rows(values, np.arange(0, values.length + 1, per_row, dtype=np.int32))
 
 
-def vec3(points: np.ndarray) -> pa.Array:
+def floats(values: Sequence[float] | np.ndarray) -> Array:
+    """float32 values, not yet split into rows (radii)."""
+    flat = np.ascontiguousarray(values, dtype=np.float32).reshape(-1)
+    return na.c_array_from_buffers(_F32, len(flat), [None, flat])
+
+
+def vec3(points: np.ndarray) -> Array:
     """``(n, 3)`` points as n 3-D vectors (float32), not yet split into rows."""
-    flat = pa.array(np.ascontiguousarray(points, dtype=np.float32).reshape(-1))
-    return pa.FixedSizeListArray.from_arrays(flat, type=VEC3_TYPE)
+    flat = floats(points)
+    return na.c_array_from_buffers(VEC3_TYPE, flat.length // 3, [None], children=[flat])
 
 
-def scalars(values: np.ndarray) -> pa.ListArray:
+def scalars(values: np.ndarray) -> Array:
     """``(rows, k)`` values as Scalars rows of ``k`` instances each."""
     k = values.shape[1]
-    return _rows(pa.array(np.ascontiguousarray(values, dtype=np.float64).reshape(-1)), k)
+    flat = np.ascontiguousarray(values, dtype=np.float64).reshape(-1)
+    return _rows(na.c_array_from_buffers(_F64, len(flat), [None, flat]), k)
 
 
-def vec3s(points: np.ndarray) -> pa.ListArray:
+def vec3s(points: np.ndarray) -> Array:
     """One 3-D vector per row (centres, origins, vectors)."""
     return _rows(vec3(points))
 
@@ -227,17 +265,28 @@ def rgba(colors: Sequence[RGB]) -> np.ndarray:
     return (c[:, 0] << 24) | (c[:, 1] << 16) | (c[:, 2] << 8) | c[:, 3]
 
 
-def colors(rows: Sequence[RGB]) -> pa.ListArray:
+def color_values(colors: Sequence[RGB]) -> Array:
+    """Colours as Rerun's packed uint32 values, not yet split into rows."""
+    packed = np.ascontiguousarray(rgba(colors), dtype=np.uint32)
+    return na.c_array_from_buffers(_U32, len(packed), [None, packed])
+
+
+def colors(rows: Sequence[RGB]) -> Array:
     """One colour per row."""
-    return _rows(pa.array(rgba(rows)))
+    return _rows(color_values(rows))
 
 
-def texts(rows: Sequence[str]) -> pa.ListArray:
+def strings(values: Sequence[str]) -> Array:
+    """UTF-8 strings, not yet split into rows."""
+    return na.c_array(list(values), _STRING)
+
+
+def texts(rows: Sequence[str]) -> Array:
     """One string per row."""
-    return _rows(pa.array(rows, type=pa.utf8()))
+    return _rows(strings(rows))
 
 
-def strips(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> pa.ListArray:
+def strips(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> Array:
     """One line strip per row: ``points[start:end]`` for each ``(start, end)`` of ``ranges``."""
     bounds = np.asarray(ranges, dtype=np.int64).reshape(-1, 2)
     lengths = bounds[:, 1] - bounds[:, 0]
@@ -245,4 +294,7 @@ def strips(points: np.ndarray, ranges: Sequence[tuple[int, int]]) -> pa.ListArra
     np.cumsum(lengths, out=offsets[1:])
     # index of every point of every strip: its strip's start plus its place in the strip
     index = np.repeat(bounds[:, 0] - offsets[:-1], lengths) + np.arange(offsets[-1])
-    return _rows(pa.ListArray.from_arrays(offsets, vec3(points[index]), type=STRIP_TYPE))
+    strip = na.c_array_from_buffers(
+        STRIP_TYPE, len(bounds), [None, offsets], children=[vec3(points[index])]
+    )
+    return _rows(strip)

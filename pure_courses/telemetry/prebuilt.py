@@ -29,11 +29,12 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import nanoarrow as na
 import numpy as np
-import pyarrow as pa
 import rerun_bindings as bindings
 
 from pure_courses.course import Course
+from pure_courses.telemetry import columns as C
 
 __all__ = [
     "CACHE_ENV",
@@ -52,7 +53,7 @@ __all__ = [
     "send_chunks",
 ]
 
-Components = dict[Any, pa.Array]  # {rerun_bindings.ComponentDescriptor: array}
+Components = dict[Any, Any]  # {rerun_bindings.ComponentDescriptor: Arrow array}
 Message = tuple[str, Components, bool]  # (entity path, components, static)
 Chunk = Any  # rerun_bindings.ChunkInternal
 
@@ -100,13 +101,15 @@ def capture(build: Callable[[Capture], None]) -> list[Message]:
     return cap.messages
 
 
-def _one_row(array: pa.Array) -> pa.ListArray:
+def _one_row(array: Any) -> Any:
+    """``array`` (any Arrow array: pyarrow's from the SDK classes, nanoarrow's) as one row."""
+    values = na.c_array(array)
     offsets = _ONE_ROW.copy()
-    offsets[1] = len(array)
-    return pa.ListArray.from_arrays(offsets, array)
+    offsets[1] = values.length
+    return C.as_rows(values, offsets)
 
 
-def chunks_of(messages: Iterable[Message], timelines: dict[str, pa.Array] | None = None) -> tuple:
+def chunks_of(messages: Iterable[Message], timelines: dict[str, Any] | None = None) -> tuple:
     """Native chunks of one-row ``messages``: static ones without a timeline, the others at
     ``timelines`` (``{name: one-element array}``)."""
     return tuple(
@@ -174,8 +177,11 @@ def _key(kind: str, *parts: Any) -> str:
 
 
 def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
-    """``messages`` as one Arrow record batch: a column per component (one row: its values),
-    its entity, staticness and descriptor in the column's metadata. Atomic (write, rename)."""
+    """``messages`` as one Arrow record batch (an IPC stream): a column per component (one row:
+    its values), its entity, staticness and descriptor in the column's metadata. Atomic (write,
+    rename). Written with pyarrow, which the SDK classes that built the messages import anyway."""
+    import pyarrow as pa
+
     fields, columns = [], []
     for m, (entity, comps, static) in enumerate(messages):
         for d, array in comps.items():
@@ -187,7 +193,7 @@ def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
                 "archetype": d.archetype or "",
                 "component_type": d.component_type or "",
             }
-            column = _one_row(array)
+            column = pa.array(_one_row(array))
             fields.append(pa.field(f"{m}:{d.component}", column.type, metadata=meta))
             columns.append(column)
     meta = {"key": key, "messages": json.dumps([[e, s] for e, _, s in messages])}
@@ -196,7 +202,7 @@ def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
     try:
-        with pa.OSFile(str(tmp), "wb") as sink, pa.ipc.new_file(sink, schema) as writer:
+        with pa.OSFile(str(tmp), "wb") as sink, pa.ipc.new_stream(sink, schema) as writer:
             writer.write_batch(batch)
         os.replace(tmp, path)
     finally:
@@ -204,30 +210,31 @@ def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
 
 
 def _read(path: Path, key: str) -> list[Message] | None:
-    """The messages in ``path``, or ``None`` if it is missing, unreadable or not ``key``'s."""
+    """The messages in ``path``, or ``None`` if it is missing, unreadable or not ``key``'s
+    (read with nanoarrow: no pyarrow import)."""
+    from nanoarrow.ipc import InputStream
+
     try:
-        data = path.read_bytes()
-        batch = pa.ipc.open_file(pa.BufferReader(data)).read_all().combine_chunks()
-        meta = batch.schema.metadata or {}
-        if meta.get(b"key", b"").decode() != key:
+        with InputStream.from_path(str(path)) as source:
+            stream = na.c_array_stream(source)
+            schema = stream.get_schema()
+            batch = stream.get_next()
+        meta = dict(schema.metadata or {})
+        if meta.get(b"key", b"").decode() != key or batch.length != 1:
             return None
         messages: list[Message] = [
             (entity, {}, bool(static)) for entity, static in json.loads(meta[b"messages"])
         ]
-        for field, column in zip(batch.schema, batch.columns, strict=True):
-            f = {k.decode(): v.decode() for k, v in (field.metadata or {}).items()}
+        for i in range(schema.n_children):
+            f = {k.decode(): v.decode() for k, v in dict(schema.child(i).metadata or {}).items()}
             d = bindings.ComponentDescriptor(
                 f["component"],
                 archetype=f["archetype"] or None,
                 component_type=f["component_type"] or None,
             )
-            row = column.chunk(0)  # one row: the component's values
-            if len(row) != 1 or len(row.values) != row.offsets[1].as_py():
-                return None
-            # .values, not .flatten(): that imports pyarrow.compute (~20 ms per process)
-            messages[int(f["message"])][1][d] = row.values
+            messages[int(f["message"])][1][d] = batch.child(i).child(0)  # the row's values
         return messages
-    except (OSError, ValueError, KeyError, IndexError, TypeError, pa.ArrowException):
+    except (OSError, ValueError, KeyError, IndexError, TypeError, RuntimeError, StopIteration):
         return None
 
 
@@ -266,7 +273,7 @@ def blueprint_chunks(course: Course) -> tuple:
     """The default blueprint of ``course`` (:func:`~pure_courses.telemetry.blueprint.make_blueprint`)
     as native chunks at ``blueprint`` = 0, built once per course (kept on disk)."""
     messages = _messages("blueprint", (course,), lambda: _build_blueprint(course))
-    return chunks_of(messages, {BLUEPRINT_TIMELINE: pa.array([0], pa.int64())})
+    return chunks_of(messages, {BLUEPRINT_TIMELINE: na.c_array([0], na.int64())})
 
 
 def prebuilt_blueprint(course: Course) -> PrebuiltBlueprint:
@@ -306,5 +313,16 @@ def property_chunks(properties: dict[str, dict[str, Any]]) -> list[Chunk]:
 def _property_chunk(name: str, fields: tuple[tuple[str, type, Any], ...]) -> Chunk:
     # The key holds each value's type: True == 1 == 1.0 must not share an Arrow array.
     return bindings.ChunkInternal.from_property(
-        name, {bindings.ComponentDescriptor(key): pa.array([value]) for key, _, value in fields}
+        name, {bindings.ComponentDescriptor(key): _value(value) for key, _, value in fields}
     )
+
+
+_PROPERTY_TYPES = ((bool, na.bool_()), (int, na.int64()), (float, na.float64()), (str, na.string()))
+
+
+def _value(value: Any) -> Any:
+    """A property's value as a one-element Arrow array (the type ``pa.array([value])`` gives)."""
+    for kind, arrow in _PROPERTY_TYPES:  # bool before int: True is an int too
+        if isinstance(value, kind):
+            return na.c_array([value], arrow)
+    raise TypeError(f"a recording property is a bool, int, float or str, not {value!r}")

@@ -37,7 +37,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pyarrow as pa
 import rerun_bindings as bindings
 
 from pure_courses.telemetry import columns as C
@@ -91,7 +90,7 @@ _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
 
 _PIECE_STYLE = {  # a closed trail piece's colour and width, sent with its strip
     C.STRIP_COLORS: C.colors([TRAIL_COLOR]),
-    C.STRIP_RADII: C.partition(pa.array([TRAIL_RADIUS_M], pa.float32()), [1]),
+    C.STRIP_RADII: C.partition(C.floats([TRAIL_RADIUS_M]), [1]),
 }
 
 _OPEN: weakref.WeakSet[RerunSink] = weakref.WeakSet()  # recordings not closed yet
@@ -277,7 +276,7 @@ class RerunSink:
         self._pending = []
 
     # ------------------------------------------------------------------ chunks
-    def _send(self, entity: str, times: pa.Array, components: dict[Any, pa.Array]) -> None:
+    def _send(self, entity: str, times: C.Array, components: dict[Any, C.Array]) -> None:
         """One chunk of ``entity``: rows at ``times`` (``sim_time``), ``{descriptor: column}``
         (what ``send_columns`` sends, without its per-call conversion); handed to the SDK with
         the others of its send (:meth:`_submit`)."""
@@ -442,8 +441,8 @@ class RerunSink:
             C.times(rows),
             {
                 C.POINT_POSITIONS: C.partition(C.vec3(positions), lengths),
-                C.POINT_COLORS: C.partition(pa.array(C.rgba([m[2] for m in marks])), lengths),
-                C.POINT_LABELS: C.partition(pa.array([m[3] for m in marks], pa.utf8()), lengths),
+                C.POINT_COLORS: C.partition(C.color_values([m[2] for m in marks]), lengths),
+                C.POINT_LABELS: C.partition(C.strings([m[3] for m in marks]), lengths),
             },
         )
 
@@ -490,8 +489,8 @@ class RerunSink:
     def _log_score_card(self, card: dict[str, Any]) -> None:
         assert self._rec is not None
         doc = {
-            C.DOCUMENT_TEXT: pa.array([card_markdown(card)], pa.utf8()),
-            C.DOCUMENT_MEDIA_TYPE: pa.array(["text/markdown"], pa.utf8()),
+            C.DOCUMENT_TEXT: C.strings([card_markdown(card)]),
+            C.DOCUMENT_MEDIA_TYPE: C.strings(["text/markdown"]),
         }
         chunks = property_chunks({"score_card": score_card_properties(card)})
         self._rec.send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])])

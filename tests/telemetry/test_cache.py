@@ -10,6 +10,7 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
 import pyarrow as pa
 import pytest
 import rerun as rr
@@ -48,8 +49,21 @@ def test_written_out_descriptors_and_types_are_the_sdks():
         s = sdk[d.component]
         assert (d.archetype, d.component_type) == (s.archetype, s.component_type), d.component
         assert d == s
-    assert C.VEC3_TYPE == rr.components.Translation3DBatch(o).as_arrow_array().type
-    assert C.STRIP_TYPE == rr.components.LineStrip3DBatch([o]).as_arrow_array().type
+    vec3, strip = (pa.field(t).type for t in (C.VEC3_TYPE, C.STRIP_TYPE))  # nanoarrow's types
+    assert vec3 == rr.components.Translation3DBatch(o).as_arrow_array().type
+    assert strip == rr.components.LineStrip3DBatch([o]).as_arrow_array().type
+    # and what the builders make is what the SDK's batches hold
+    p = np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]])
+    assert pa.array(C.vec3(p)) == rr.components.Translation3DBatch(p).as_arrow_array()
+    strip_rows = pa.array(C.strips(p, [(0, 2)]))
+    assert strip_rows.flatten() == rr.components.LineStrip3DBatch([p]).as_arrow_array()
+    assert pa.array(C.color_values([(1, 2, 3), (4, 5, 6, 7)])) == (
+        rr.components.ColorBatch([(1, 2, 3), (4, 5, 6, 7)]).as_arrow_array()
+    )
+    assert pa.array(C.floats([0.5])) == rr.components.RadiusBatch([0.5]).as_arrow_array()
+    assert pa.array(C.strings(["a", "é"])) == rr.components.TextBatch(["a", "é"]).as_arrow_array()
+    assert pa.array(C.scalars(np.array([[1.0, 2.0]]))).type == pa.list_(pa.float64())
+    assert pa.array(C.times([5])).type == pa.duration("ns")
 
 
 _RECORD = textwrap.dedent(
@@ -62,6 +76,7 @@ _RECORD = textwrap.dedent(
     attach_rerun(sim, sys.argv[1])
     sim.run()
     print("rerun imported" if "rerun" in sys.modules else "rerun not imported")
+    print("pyarrow imported" if "pyarrow" in sys.modules else "pyarrow not imported")
     """
 )
 
@@ -94,12 +109,15 @@ def _same_recording(a, b, built_again: bool = False) -> None:
         assert _blueprint_rows(a) == _blueprint_rows(b)
 
 
-def test_a_process_with_the_cache_never_imports_rerun(tmp_path):
+def test_a_process_with_the_cache_never_imports_rerun_or_pyarrow(tmp_path):
     cache = tmp_path / "cache"
-    assert _record(tmp_path / "cold.rrd", cache) == "rerun imported"  # built, then kept
+    assert _record(tmp_path / "cold.rrd", cache).split("\n")[0] == "rerun imported"  # built, kept
     files = sorted(p.name for p in (cache / "rerun").iterdir())
     assert [f.split("-")[0] for f in files] == ["blueprint", "course"]
-    assert _record(tmp_path / "warm.rrd", cache) == "rerun not imported"
+    assert _record(tmp_path / "warm.rrd", cache).split("\n") == [
+        "rerun not imported",
+        "pyarrow not imported",  # the arrays are nanoarrow's
+    ]
     _same_recording(tmp_path / "cold.rrd", tmp_path / "warm.rrd")
     # ... and its blueprint is the SDK's own
     sdk = tmp_path / "sdk.rrd"
@@ -142,7 +160,7 @@ def test_a_damaged_or_stale_file_is_built_again(fresh, tmp_path):
     _same_recording(good, _static(tmp_path, "rebuilt.rrd"), built_again=True)
     assert sorted(fresh.iterdir()) == files  # replaced in place, no temporary files left
     for f in files:  # readable again, under their own key only
-        key = pa.ipc.open_file(f).schema.metadata[b"key"].decode()
+        key = pa.ipc.open_stream(f).schema.metadata[b"key"].decode()
         assert prebuilt._read(f, key) and prebuilt._read(f, "another key") is None
 
 

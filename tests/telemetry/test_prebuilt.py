@@ -8,6 +8,7 @@ import re
 import uuid
 
 import numpy as np
+import pyarrow as pa
 import pytest
 import rerun as rr
 from rerun.chunk import RrdReader
@@ -229,7 +230,7 @@ def test_frame_rows_call_back_the_sink_when_something_is_due():
 def test_strips_take_each_range_of_points():
     points = np.arange(60, dtype=np.float64).reshape(20, 3)
     ranges = [(0, 3), (2, 7), (7, 8), (5, 20)]
-    strips = C.strips(points, ranges).to_pylist()
+    strips = pa.array(C.strips(points, ranges)).to_pylist()
     assert len(strips) == len(ranges)
     for (strip,), (start, end) in zip(strips, ranges, strict=True):
         np.testing.assert_array_equal(np.array(strip), points[start:end])
