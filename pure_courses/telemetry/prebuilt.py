@@ -53,7 +53,7 @@ __all__ = [
     "send_chunks",
 ]
 
-Components = dict[Any, Any]  # {rerun_bindings.ComponentDescriptor: Arrow array}
+Components = dict[Any, Any]  # {rerun_bindings.ComponentDescriptor: one-row Arrow list array}
 Message = tuple[str, Components, bool]  # (entity path, components, static)
 Chunk = Any  # rerun_bindings.ChunkInternal
 
@@ -83,7 +83,8 @@ def components(entity: Any) -> Components:
 
 
 class Capture:
-    """Stands in for a ``RecordingStream``: keeps what is logged to it as :data:`Message`\\ s."""
+    """Stands in for a ``RecordingStream``: keeps what is logged to it as :data:`Message`\\ s
+    (each component's batch as one row, what a one-row chunk holds)."""
 
     def __init__(self) -> None:
         self.messages: list[Message] = []
@@ -91,7 +92,8 @@ class Capture:
     def log(self, entity_path: str, entity: Any, *extra: Any, static: bool = False) -> None:
         """Like ``RecordingStream.log``: ``entity`` is an archetype or component batches."""
         comps = components([entity, *extra]) if extra else components(entity)
-        self.messages.append((entity_path, comps, static))
+        rows = {descriptor: _one_row(array) for descriptor, array in comps.items()}
+        self.messages.append((entity_path, rows, static))
 
 
 def capture(build: Callable[[Capture], None]) -> list[Message]:
@@ -113,11 +115,7 @@ def chunks_of(messages: Iterable[Message], timelines: dict[str, Any] | None = No
     """Native chunks of one-row ``messages``: static ones without a timeline, the others at
     ``timelines`` (``{name: one-element array}``)."""
     return tuple(
-        bindings.ChunkInternal.from_columns(
-            path,
-            {} if static else (timelines or {}),
-            {descriptor: _one_row(array) for descriptor, array in comps.items()},
-        )
+        bindings.ChunkInternal.from_columns(path, {} if static else (timelines or {}), comps)
         for path, comps, static in messages
     )
 
@@ -177,14 +175,14 @@ def _key(kind: str, *parts: Any) -> str:
 
 
 def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
-    """``messages`` as one Arrow record batch (an IPC stream): a column per component (one row:
-    its values), its entity, staticness and descriptor in the column's metadata. Atomic (write,
+    """``messages`` as one Arrow record batch (an IPC stream): a column per component (its one
+    row), its entity, staticness and descriptor in the column's metadata. Atomic (write,
     rename). Written with pyarrow, which the SDK classes that built the messages import anyway."""
     import pyarrow as pa
 
     fields, columns = [], []
     for m, (entity, comps, static) in enumerate(messages):
-        for d, array in comps.items():
+        for d, row in comps.items():
             meta = {
                 "message": str(m),
                 "entity": entity,
@@ -193,7 +191,7 @@ def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
                 "archetype": d.archetype or "",
                 "component_type": d.component_type or "",
             }
-            column = pa.array(_one_row(array))
+            column = pa.array(row)
             fields.append(pa.field(f"{m}:{d.component}", column.type, metadata=meta))
             columns.append(column)
     meta = {"key": key, "messages": json.dumps([[e, s] for e, _, s in messages])}
@@ -232,7 +230,7 @@ def _read(path: Path, key: str) -> list[Message] | None:
                 archetype=f["archetype"] or None,
                 component_type=f["component_type"] or None,
             )
-            messages[int(f["message"])][1][d] = batch.child(i).child(0)  # the row's values
+            messages[int(f["message"])][1][d] = batch.child(i)  # the component's one row
         return messages
     except (OSError, ValueError, KeyError, IndexError, TypeError, RuntimeError, StopIteration):
         return None

@@ -489,8 +489,8 @@ class RerunSink:
     def _log_score_card(self, card: dict[str, Any]) -> None:
         assert self._rec is not None
         doc = {
-            C.DOCUMENT_TEXT: C.strings([card_markdown(card)]),
-            C.DOCUMENT_MEDIA_TYPE: C.strings(["text/markdown"]),
+            C.DOCUMENT_TEXT: C.texts([card_markdown(card)]),  # one row each
+            C.DOCUMENT_MEDIA_TYPE: C.texts(["text/markdown"]),
         }
         chunks = property_chunks({"score_card": score_card_properties(card)})
         self._rec.send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])])
