@@ -8,10 +8,11 @@
 * :mod:`~pure_courses.telemetry.properties`: what makes a file explain itself.
 * :mod:`~pure_courses.telemetry.cli`: ``pure-courses replay`` and the ``--rerun`` arguments.
 
-A recording imports only the SDK's native module (``rerun_bindings``, :mod:`~pure_courses.telemetry.sdk`):
-the ``rerun`` package's classes (0.25–0.35 s to import) build the blueprint and the static course
-once, and those are then kept on disk (:mod:`~pure_courses.telemetry.prebuilt`). The physics and
-control core never imports either.
+A recording imports only the SDK's native module (``rerun_bindings``,
+:mod:`~pure_courses.telemetry.sdk`) and nanoarrow: the ``rerun`` package's classes (0.25–0.35 s to
+import, with ``pyarrow``) build the blueprint and the static course once, and those are then kept
+on disk (:mod:`~pure_courses.telemetry.prebuilt`). The physics and control core imports none of
+them.
 """
 
 from __future__ import annotations

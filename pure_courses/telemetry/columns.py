@@ -4,9 +4,11 @@ Each frame gives its numbers (:data:`~pure_courses.telemetry.framerows.FIELDS`, 
 :class:`~pure_courses.telemetry.framerows.FrameRows`); a chunk of them becomes one
 ``(rows, len(FIELDS))`` float array, and every plotted entity of :data:`SERIES` is a slice of it,
 scaled to display units. The SDK's archetype helpers (``rr.Scalars.columns`` ...) convert
-through Python objects, one row or strip at a time; here the Arrow arrays are built from numpy in
-one go, with the SDK's own component descriptors and types, so a chunk costs about one native
-chunk per entity and nothing per row in Python.
+through Python objects, one row or strip at a time; here the Arrow arrays are built from numpy
+buffers in one go, with the SDK's own component descriptors and types, so a chunk costs about one
+native chunk per entity and nothing per row in Python. The arrays are nanoarrow's (the SDK reads
+any ``__arrow_c_array__`` object; importing nanoarrow takes ~8 ms, ``pyarrow`` ~30 ms), and the
+tests check each builder against the SDK's own batches.
 """
 
 from __future__ import annotations

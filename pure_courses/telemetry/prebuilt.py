@@ -7,12 +7,14 @@ blueprint classes costs ~15 ms of Python, and importing those classes (``import 
 0.25–0.35 s per process — more than a whole recorded run. So they are built once: what the SDK
 classes would log is captured (:class:`Capture`: per entity, the descriptors and Arrow arrays
 ``rr.log`` would send), kept in memory for the process (:data:`CACHE_SIZE` courses) and on disk
-for the next processes (:func:`cache_dir`: one Arrow IPC file per course, named by a SHA-256 of
-everything the content depends on — the course, footprint and sensitivities, the package and
-SDK versions, the sources that draw it), and each recording is handed the same native chunks
-(``rerun_bindings.ChunkInternal``) in one ``send_chunks`` call. A process that finds them on
-disk never imports ``rerun``; a missing, stale or unreadable file is built again and replaced
-(written atomically; a cache directory that cannot be written is only not used).
+for the next processes (:func:`cache_dir`: an Arrow IPC stream per course and kind, named by a
+SHA-256 of everything the content depends on — the course, footprint and sensitivities, the
+package and SDK versions, the sources that draw it), and each recording is handed the same native
+chunks (``rerun_bindings.ChunkInternal``) in one ``send_chunks`` call. A process that finds them
+on disk never imports ``rerun`` or ``pyarrow`` (the files are read with nanoarrow; pyarrow writes
+them, on a miss, beside the SDK classes that need it anyway); a missing, stale or unreadable file
+is built again and replaced (written atomically; a cache directory that cannot be written, or no
+home directory, only means no cache).
 
 :class:`PrebuiltBlueprint` is a ``BlueprintLike`` for ``RecordingStream.send_blueprint`` /
 ``save(default_blueprint=...)`` (the tests compare it with the SDK's own blueprint);

@@ -1,11 +1,13 @@
 """The Rerun SDK calls a recording makes, on the SDK's native module alone.
 
-``import rerun`` costs 0.25–0.35 s per process (its archetype and blueprint classes), more than a
-whole recorded run of a shipped course; a recording needs none of it once its blueprint and
-static course are built (:mod:`~pure_courses.telemetry.prebuilt` keeps those on disk). This
-module makes the calls ``rerun.RecordingStream`` would, as that class makes them, on
-``rerun_bindings`` (the SDK's compiled core, ~10 ms to import): a new recording, its file or
-gRPC sink, the default blueprint, its name and start time, chunks, flush and close. It also
+``import rerun`` costs 0.25–0.35 s per process (its archetype and blueprint classes, and
+``pyarrow``), more than a whole recorded run of a shipped course; a recording needs none of it
+once its blueprint and static course are built (:mod:`~pure_courses.telemetry.prebuilt` keeps
+those on disk) and its arrays are built with nanoarrow (:mod:`~pure_courses.telemetry.columns`:
+the SDK takes any object with ``__arrow_c_array__``). This module makes the calls
+``rerun.RecordingStream`` would, as that class makes them, on ``rerun_bindings`` (the SDK's
+compiled core, ~10–20 ms to import): a new recording, its file or gRPC sink, the default
+blueprint, its name and start time, chunks, flush and close. It also
 installs what ``import rerun`` would have: the SDK shut down at exit, recordings of a forked
 child cleaned up.
 
