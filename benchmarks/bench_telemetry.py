@@ -98,13 +98,7 @@ def _clear_caches(disk: bool) -> None:
     """Forget this process's prebuilt content; with ``disk``, the cache on disk too."""
     from pure_courses.telemetry import prebuilt
 
-    for cached in (
-        prebuilt.blueprint_chunks,
-        prebuilt.course_chunks,
-        prebuilt._prebuilt,
-        prebuilt._property_chunk,
-    ):
-        cached.cache_clear()
+    prebuilt.forget()
     if disk:
         shutil.rmtree(prebuilt.cache_dir(), ignore_errors=True)
 

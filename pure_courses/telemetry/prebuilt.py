@@ -16,9 +16,9 @@ them, on a miss, beside the SDK classes that need it anyway); a missing, stale o
 is built again and replaced (written atomically; a cache directory that cannot be written, or no
 home directory, only means no cache).
 
-:class:`PrebuiltBlueprint` is a ``BlueprintLike`` for ``RecordingStream.send_blueprint`` /
-``save(default_blueprint=...)`` (the tests compare it with the SDK's own blueprint);
-:meth:`~pure_courses.telemetry.sdk.Recording.send_blueprint` takes its chunks.
+:func:`blueprint_chunks` go to :meth:`~pure_courses.telemetry.sdk.Recording.send_blueprint`, the
+others to ``send_chunks`` (the tests compare both with what the SDK's own calls write);
+:func:`forget` drops what this process keeps in memory.
 """
 
 from __future__ import annotations
@@ -43,16 +43,14 @@ __all__ = [
     "CACHE_SIZE",
     "Capture",
     "Message",
-    "PrebuiltBlueprint",
     "blueprint_chunks",
     "cache_dir",
     "capture",
     "chunks_of",
     "components",
     "course_chunks",
-    "prebuilt_blueprint",
+    "forget",
     "property_chunks",
-    "send_chunks",
 ]
 
 Components = dict[Any, Any]  # {rerun_bindings.ComponentDescriptor: one-row Arrow list array}
@@ -120,25 +118,6 @@ def chunks_of(messages: Iterable[Message], timelines: dict[str, Any] | None = No
         bindings.ChunkInternal.from_columns(path, {} if static else (timelines or {}), comps)
         for path, comps, static in messages
     )
-
-
-def send_chunks(chunks: Sequence[Chunk], recording: Any) -> None:
-    """Queue ``chunks`` on ``recording`` (anything with ``to_native()``) in one call."""
-    if chunks:
-        bindings.send_chunks(chunks, recording=recording.to_native())
-
-
-class PrebuiltBlueprint:
-    """A blueprint as prebuilt chunks, usable wherever the SDK takes a ``BlueprintLike``."""
-
-    def __init__(self, chunks: Iterable[Chunk]) -> None:
-        self.chunks = tuple(chunks)
-
-    def to_blueprint(self) -> PrebuiltBlueprint:
-        return self
-
-    def _log_to_stream(self, stream: Any) -> None:  # what the SDK calls on a blueprint
-        send_chunks(self.chunks, stream)
 
 
 # ---------------------------------------------------------------------- the cache on disk
@@ -276,16 +255,6 @@ def blueprint_chunks(course: Course) -> tuple:
     return chunks_of(messages, {BLUEPRINT_TIMELINE: na.c_array([0], na.int64())})
 
 
-def prebuilt_blueprint(course: Course) -> PrebuiltBlueprint:
-    """:func:`blueprint_chunks` as a ``BlueprintLike`` (the same object for the same course)."""
-    return _prebuilt(blueprint_chunks(course))
-
-
-@lru_cache(maxsize=CACHE_SIZE)
-def _prebuilt(chunks: tuple) -> PrebuiltBlueprint:
-    return PrebuiltBlueprint(chunks)
-
-
 @lru_cache(maxsize=CACHE_SIZE)
 def course_chunks(course: Course, footprint_radius: float, sens_keys: tuple[str, ...]) -> tuple:
     """The static content of a recording on ``course`` as native chunks, built once per course
@@ -295,6 +264,13 @@ def course_chunks(course: Course, footprint_radius: float, sens_keys: tuple[str,
     return chunks_of(
         _messages("course", parts, lambda: _build_course(course, footprint_radius, sens_keys))
     )
+
+
+def forget() -> None:
+    """Drop the prebuilt content this process keeps in memory (the files stay): the next
+    recording of a course reads them again."""
+    for cached in (blueprint_chunks, course_chunks, _property_chunk):
+        cached.cache_clear()
 
 
 def property_chunks(properties: dict[str, dict[str, Any]]) -> list[Chunk]:

@@ -132,11 +132,9 @@ def test_a_process_with_the_cache_never_imports_rerun_or_pyarrow(tmp_path):
 def fresh(monkeypatch, tmp_path):
     """This process's cache at an empty directory, nothing kept in memory."""
     monkeypatch.setenv(prebuilt.CACHE_ENV, str(tmp_path / "cache"))
-    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
-        f.cache_clear()
+    prebuilt.forget()
     yield tmp_path / "cache" / "rerun"
-    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
-        f.cache_clear()
+    prebuilt.forget()
 
 
 def _static(tmp_path, name):
@@ -145,8 +143,7 @@ def _static(tmp_path, name):
     sim = braking_simulation()
     attach_rerun(sim, str(tmp_path / name))
     sim.run()
-    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
-        f.cache_clear()  # the next recording reads the disk again
+    prebuilt.forget()  # the next recording reads the disk again
     return tmp_path / name
 
 
@@ -168,8 +165,7 @@ def test_a_cache_that_cannot_be_written_is_only_not_used(monkeypatch, tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("a file where the cache directory would be")
     monkeypatch.setenv(prebuilt.CACHE_ENV, str(blocker))
-    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
-        f.cache_clear()
+    prebuilt.forget()
     path = _static(tmp_path, "run.rrd")
     assert read_rrd(path).static  # recorded all the same
 
@@ -199,8 +195,7 @@ def test_no_home_directory_means_no_cache(monkeypatch, tmp_path):
     monkeypatch.delenv(prebuilt.CACHE_ENV, raising=False)
     monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
     monkeypatch.setattr(Path, "home", staticmethod(no_home))
-    for f in (prebuilt.blueprint_chunks, prebuilt.course_chunks, prebuilt._prebuilt):
-        f.cache_clear()
+    prebuilt.forget()
     assert read_rrd(_static(tmp_path, "run.rrd")).static  # recorded all the same
 
 

@@ -19,12 +19,8 @@ from pure_courses.telemetry import entities as E
 from pure_courses.telemetry.blueprint import make_blueprint
 from pure_courses.telemetry.course_static import log_course
 from pure_courses.telemetry.framerows import BLOCK_ROWS, FrameRows
-from pure_courses.telemetry.prebuilt import (
-    course_chunks,
-    prebuilt_blueprint,
-    property_chunks,
-    send_chunks,
-)
+from pure_courses.telemetry.prebuilt import blueprint_chunks, course_chunks, property_chunks
+from pure_courses.telemetry.sdk import Recording
 
 from .conftest import FrameLog, braking_simulation, read_rrd
 
@@ -52,6 +48,16 @@ def _blank_ids(rows: list[str]) -> list[str]:
     return sorted(re.sub(r"\[\[\[(\d+, ){15}\d+\]", "[[[ID]", r) for r in rows)
 
 
+def _ours(path, chunks=(), blueprint=None) -> None:
+    """Record ``chunks`` (and a blueprint of native chunks) to ``path`` the sink's way."""
+    rec = Recording(E.APP_ID, uuid.uuid4())
+    rec.save(path)
+    if blueprint is not None:
+        rec.send_blueprint(blueprint)
+    rec.send_chunks(list(chunks))
+    rec.disconnect()
+
+
 def test_prebuilt_blueprint_is_the_sdk_blueprint(tmp_path):
     course = braking_simulation().course
     sdk, ours = tmp_path / "sdk.rrd", tmp_path / "ours.rrd"
@@ -59,13 +65,9 @@ def test_prebuilt_blueprint_is_the_sdk_blueprint(tmp_path):
     rec.save(sdk, default_blueprint=make_blueprint(course))
     rec.flush()
     rec.disconnect()
-    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
-    rec.save(ours)
-    rec.send_blueprint(prebuilt_blueprint(course), make_active=False, make_default=True)
-    rec.flush()
-    rec.disconnect()
+    _ours(ours, blueprint=blueprint_chunks(course))
     assert _blank_ids(_blueprint_rows(ours)) == _blank_ids(_blueprint_rows(sdk))
-    assert prebuilt_blueprint(course) is prebuilt_blueprint(course)  # built once
+    assert blueprint_chunks(course) is blueprint_chunks(course)  # built once
 
 
 def test_prebuilt_static_course_is_what_rr_log_sends(tmp_path):
@@ -78,11 +80,7 @@ def test_prebuilt_static_course_is_what_rr_log_sends(tmp_path):
     log_course(rec, sim.course, radius, keys)  # the archetypes through rr.log
     rec.flush()
     rec.disconnect()
-    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
-    rec.save(ours)
-    send_chunks(course_chunks(sim.course, radius, keys), rec)
-    rec.flush()
-    rec.disconnect()
+    _ours(ours, course_chunks(sim.course, radius, keys))
     a, b = read_rrd(sdk).static, read_rrd(ours).static
     a.pop("/__properties", None), b.pop("/__properties", None)  # the SDK's start time
     assert a == b
@@ -99,11 +97,7 @@ def test_properties_are_what_send_property_sends(tmp_path):
     rec.send_property("run", rr.AnyValues(**props["run"]))
     rec.flush()
     rec.disconnect()
-    rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
-    rec.save(ours)
-    send_chunks(property_chunks(props), rec)
-    rec.flush()
-    rec.disconnect()
+    _ours(ours, property_chunks(props))
     assert read_properties(ours)["run"] == read_properties(sdk)["run"] == props["run"]
     assert read_rrd(ours).static["/__properties/run"] == read_rrd(sdk).static["/__properties/run"]
 
@@ -242,11 +236,7 @@ def test_cached_properties_keep_their_types(tmp_path):
 
     values = [True, 1, 1.0]
     for i, value in enumerate(values):
-        rec = rr.RecordingStream(E.APP_ID, recording_id=uuid.uuid4())
-        rec.save(tmp_path / f"p{i}.rrd")
-        send_chunks(property_chunks({"p": {"v": value}}), rec)
-        rec.flush()
-        rec.disconnect()
+        _ours(tmp_path / f"p{i}.rrd", property_chunks({"p": {"v": value}}))
     got = [read_properties(tmp_path / f"p{i}.rrd")["p"]["v"] for i in range(len(values))]
     assert [type(v) for v in got] == [bool, int, float]
     assert property_chunks({"p": {"v": 2}})[0] is property_chunks({"p": {"v": 2}})[0]
