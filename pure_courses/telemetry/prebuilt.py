@@ -14,7 +14,8 @@ chunks (``rerun_bindings.ChunkInternal``) in one ``send_chunks`` call. A process
 on disk never imports ``rerun`` or ``pyarrow`` (the files are read with nanoarrow; pyarrow writes
 them, on a miss, beside the SDK classes that need it anyway); a missing, stale or unreadable file
 is built again and replaced (written atomically; a cache directory that cannot be written, or no
-home directory, only means no cache).
+home directory, only means no cache); files no process has read for :data:`KEEP_DAYS` days are
+removed when a new one is written.
 
 :func:`blueprint_chunks` go to :meth:`~pure_courses.telemetry.sdk.Recording.send_blueprint`, the
 others to ``send_chunks`` (the tests compare both with what the SDK's own calls write);
@@ -60,6 +61,7 @@ Chunk = Any  # rerun_bindings.ChunkInternal
 CACHE_SIZE = 16  # courses kept per process
 CACHE_ENV = "PURE_COURSES_CACHE_DIR"  # where the prebuilt content is kept (see cache_dir)
 FORMAT = 1  # of the files; a change makes every file stale
+KEEP_DAYS = 60  # a file no process has used for this long is removed when another is written
 BLUEPRINT_TIMELINE = "blueprint"  # the sequence timeline blueprints are logged on (at 0)
 _ONE_ROW = np.array([0, 0], dtype=np.int32)
 _HERE = Path(__file__).parent
@@ -186,6 +188,21 @@ def _write(path: Path, key: str, messages: Sequence[Message]) -> None:
         os.replace(tmp, path)
     finally:
         tmp.unlink(missing_ok=True)
+    _prune(path.parent, keep=path)
+
+
+def _prune(directory: Path, keep: Path) -> None:
+    """Remove the files of ``directory`` no process has used for :data:`KEEP_DAYS` (a read
+    touches its file): older courses, versions and sources would otherwise pile up."""
+    import time
+
+    old = time.time() - KEEP_DAYS * 86400.0
+    for f in directory.glob("*.arrow"):
+        try:
+            if f != keep and f.stat().st_mtime < old:
+                f.unlink()
+        except OSError:  # another process pruned it, or it is not ours to remove
+            pass
 
 
 def _read(path: Path, key: str) -> list[Message] | None:
@@ -201,6 +218,10 @@ def _read(path: Path, key: str) -> list[Message] | None:
         meta = dict(schema.metadata or {})
         if meta.get(b"key", b"").decode() != key or batch.length != 1:
             return None
+        try:
+            os.utime(path)  # in use: not pruned
+        except OSError:
+            pass
         messages: list[Message] = [
             (entity, {}, bool(static)) for entity, static in json.loads(meta[b"messages"])
         ]

@@ -205,3 +205,23 @@ def test_the_sdk_version_property_is_the_installed_packages():
     from pure_courses.telemetry.properties import _rerun_version
 
     assert _rerun_version() == metadata.version("rerun-sdk") == rr.__version__
+
+
+def test_files_no_process_used_for_long_are_pruned(fresh, tmp_path):
+    import time
+
+    fresh.mkdir(parents=True)
+    stale, recent = fresh / "course-old.arrow", fresh / "course-recent.arrow"
+    for f in (stale, recent):
+        f.write_bytes(b"an old course's content")
+    long_ago = time.time() - (prebuilt.KEEP_DAYS + 1) * 86400.0
+    os.utime(stale, (long_ago, long_ago))
+    _static(tmp_path, "run.rrd")  # writes this course's files, and prunes
+    names = {f.name for f in fresh.iterdir()}
+    assert "course-old.arrow" not in names and "course-recent.arrow" in names
+    ours = [f for f in fresh.iterdir() if f.name != "course-recent.arrow"]
+    assert len(ours) == 2
+    for f in ours:  # a read keeps a file young
+        os.utime(f, (long_ago, long_ago))
+    _static(tmp_path, "again.rrd")
+    assert all(f.stat().st_mtime > long_ago + 86400 for f in ours)
