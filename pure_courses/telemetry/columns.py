@@ -210,18 +210,19 @@ def _list_of(item: Any) -> Any:
     return na.c_schema(na.list_(na.Schema(item, nullable=True)))
 
 
-_ROWS_OF = {}  # list type per item format, built once
+_ROWS_OF: dict[tuple, Any] = {}  # list type per primitive item type, built once
 
 
 def as_rows(values: Array, offsets: np.ndarray) -> Array:
     """``values`` as consecutive rows: row ``i`` holds ``values[offsets[i]:offsets[i + 1]]``."""
     item = values.schema
-    key = (item.format, item.n_children, item.flags)
-    rows = _ROWS_OF.get(key)
-    if rows is None or key[1]:  # nested items: the type from the item itself
+    if item.n_children:  # nested items (vectors, strips, structs): their own type, field names
         rows = _list_of(item)
-        if not key[1]:
-            _ROWS_OF[key] = rows
+    else:
+        key = (item.format, item.flags, tuple(dict(item.metadata or {}).items()))
+        rows = _ROWS_OF.get(key)
+        if rows is None:
+            rows = _ROWS_OF[key] = _list_of(item)
     return na.c_array_from_buffers(rows, len(offsets) - 1, [None, offsets], children=[values])
 
 
