@@ -80,6 +80,8 @@ class FrameRows:
         self.map_every = map_every
         self.sens_every = sens_every
         self.block = _block()  # compiled: where the rows are written (reused every chunk)
+        self.compiled = COMPILED  # read per frame: a C field, not a module-global lookup
+        self.block_rows = BLOCK_ROWS
         self.begin((), False, False)
 
     def begin(self, red: tuple, track_projected: bool, sample_sensitivities: bool) -> None:
@@ -104,7 +106,7 @@ class FrameRows:
     def take(self) -> tuple[np.ndarray, list, list, list]:
         """``(rows, events, indicator changes, projected positions)`` kept since the last call;
         ``rows`` is a ``(rows, len(FIELDS))`` array (a copy)."""
-        if COMPILED:
+        if self.compiled:
             a = np.concatenate([*self.full, np.asarray(self.block)[: self.n]])
             self.full = []
             self.n = 0
@@ -135,8 +137,8 @@ class FrameRows:
         tau = f.tau
         motors = f.motors
         f_wall = f.f_wall
-        if COMPILED:  # C doubles into the block, in FIELDS' order
-            if self.n == BLOCK_ROWS:
+        if self.compiled:  # C doubles into the block, in FIELDS' order
+            if self.n == self.block_rows:
                 self._next_block()
             i = self.n
             b = self.block

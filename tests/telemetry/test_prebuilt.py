@@ -170,19 +170,25 @@ class _Sink:
         self.calls.append(f"flush {len(self.rows.take()[0])}")
 
 
-def test_rows_pack_every_field_of_a_frame():
+def _braking_frames(steps: int) -> list:
+    """The frames of the first ``steps`` steps of the braking run."""
     sim = braking_simulation()
     log = FrameLog()
     sim.add_observer(log)
-    for _ in range(30):
+    for _ in range(steps):
         sim.step()
+    return log.frames
+
+
+def test_rows_pack_every_field_of_a_frame():
+    frames = _braking_frames(30)
     rows = FrameRows(_Sink(), 1000, 4, 100)
-    for f in log.frames:
+    for f in frames:
         rows.on_frame(f)
     assert rows.count == 30
     a = rows.take()[0]
     assert a.shape == (30, len(C.FIELDS)) and rows.count == 0
-    f = log.frames[-1]
+    f = frames[-1]
     expected = {
         "step": f.step,
         "t": f.t,
@@ -199,25 +205,21 @@ def test_rows_pack_every_field_of_a_frame():
 
 
 def test_frame_rows_call_back_the_sink_when_something_is_due():
-    sim = braking_simulation()
-    log = FrameLog()
-    sim.add_observer(log)
-    for _ in range(25):
-        sim.step()
+    frames = _braking_frames(25)
     sink = _Sink()
     rows = sink.rows = FrameRows(sink, 10, 4, 100)
     rows.begin((), True, True)
-    for f in log.frames:
+    for f in frames:
         rows.on_frame(f)
     # a sample at the first frame, a flush of every 10 rows, the projected positions every 4th
-    assert sink.calls == [f"sample {round(log.frames[0].t * 1e9)}", "flush 10", "flush 10"]
+    assert sink.calls == [f"sample {round(frames[0].t * 1e9)}", "flush 10", "flush 10"]
     assert rows.count == 5
-    assert rows.projected_last == log.frames[-1].projected
-    assert len(rows.take()[3]) == sum(1 for f in log.frames[20:] if f.step % 4 == 0)
-    rows.on_frame(log.frames[3])  # a step that goes back: a restart, then the frame is kept
+    assert rows.projected_last == frames[-1].projected
+    assert len(rows.take()[3]) == sum(1 for f in frames[20:] if f.step % 4 == 0)
+    rows.on_frame(frames[3])  # a step that goes back: a restart, then the frame is kept
     assert sink.calls[-1] == "restart" and rows.count == 1
     rows.close()
-    rows.on_frame(log.frames[4])  # a frame after the close begins a new recording
+    rows.on_frame(frames[4])  # a frame after the close begins a new recording
     assert sink.calls[-1] == "restart"
 
 
