@@ -31,6 +31,7 @@ import math
 import multiprocessing as mp
 import os
 import signal
+import sys
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
@@ -529,3 +530,16 @@ def run_batch(
         wall_s=time.perf_counter() - t0,
         out_dir=Path(out_dir),
     )
+
+
+class _CallableModule(type(sys.modules[__name__])):
+    """``pure_courses.batch(...)`` is the API's :func:`pure_courses.api.batch` even once this
+    module, which shares its name, has been imported (an import sets the package attribute)."""
+
+    def __call__(self, *args: Any, **kwargs: Any):
+        from pure_courses.api import batch
+
+        return batch(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
