@@ -450,8 +450,8 @@ class CourseEnv(gymnasium.Env):
             card = self._card
             reason = card.reason
         else:
-            card = ScoreCard.of(self.keeper.finish("request", False))
-            reason = "running"
+            card = ScoreCard.of(self.keeper.finish("request", False))  # no gates judged yet
+            card.reason = reason = "running"
         return {
             "score_card": card,
             "score": card.score,
