@@ -36,8 +36,8 @@ Reward (in score points; weights are constructor arguments)
     1 at the goal: over an episode it sums to ``progress_weight`` times the card's
     ``100 * route_completion``) minus, for each infraction the score keeper records in the step,
     its weight: by default ``penalty_weight * 100 * p`` with ``p`` the course's penalty of that
-    kind (tape crossing, wall contact, projected-obstacle hit; missed gates at the end of the
-    episode) and ``fall_penalty`` for a fall; minus ``time_penalty`` per simulated second.
+    kind (tape crossing, wall contact, projected-obstacle hit; missed gates when the episode
+    ends, truncated or not, as the card counts them) and ``fall_penalty`` for a fall; minus ``time_penalty`` per simulated second.
 
 Ends
     ``terminated`` at the goal (or at rest after the light turned red on the braking test) and on
