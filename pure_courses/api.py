@@ -22,6 +22,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import importlib.util
 import json as _json
@@ -79,12 +80,18 @@ class ScoreCard(scoring.ScoreCard):
         """The same card as this class (fields copied, whatever fields the card has)."""
         if isinstance(card, cls):
             return card
-        fields = dataclasses.fields(card)
-        out = cls(**{f.name: getattr(card, f.name) for f in fields if f.init})
-        for f in fields:
-            if not f.init:
-                setattr(out, f.name, getattr(card, f.name))
+        init, other = _field_names(type(card))
+        out = cls(**{name: getattr(card, name) for name in init})
+        for name in other:
+            setattr(out, name, getattr(card, name))
         return out
+
+
+@functools.cache
+def _field_names(kind: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """A dataclass's field names: those ``__init__`` takes, and the others."""
+    fields = dataclasses.fields(kind)
+    return tuple(f.name for f in fields if f.init), tuple(f.name for f in fields if not f.init)
 
 
 # ---------------------------------------------------------------------- loading

@@ -267,11 +267,10 @@ class CourseEnv(gymnasium.Env):
         weights["fall"] = self.fall_penalty
         weights.update(self._weight_overrides)
         self._weights = weights
-        self._obstacles = [
-            (ob, ob.radius if ob.shape == "circle" else 0.5 * max(ob.size))
+        self._sizes = [
+            ob.radius if ob.shape == "circle" else 0.5 * max(ob.size)
             for ob in course.projected_obstacles
         ]
-        self._edge_filter = _edge_filter()
 
     def _course_from_options(self, options: Mapping[str, Any]) -> Course | None:
         if not isinstance(options, Mapping):
@@ -327,6 +326,11 @@ class CourseEnv(gymnasium.Env):
             self._attach_renderer(sim)
         self.sim = sim
         sim.notify("on_start", sim)
+        self._cast = _ray_caster(sim.world.space)
+        self._decision_dt = self._decision_steps * self.config.dt
+        self._prev_projected = tuple(  # where they were one decision before the start
+            ob.position(sim.t - self._decision_dt) for ob in self.course.projected_obstacles
+        )
         self._hint = _nearest_index(self._rx, self._ry, *self.course.start.position)
         self._completion = 0.0
         self._n_infractions = 0
@@ -375,19 +379,26 @@ class CourseEnv(gymnasium.Env):
         return obs, float(reward), terminated, truncated, self._info(new)
 
     def _target(self, action) -> tuple[float, float, float]:
-        try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ArgumentError(
-                "action", f"expected 3 numbers (sagittal, frontal, twist), got {action!r}"
-            ) from None
-        if a.shape != (3,):
-            raise ArgumentError(
-                "action", f"expected shape (3,) (sagittal, frontal, twist), got shape {a.shape}"
-            )
-        if not np.isfinite(a).all():
-            raise ArgumentError("action", f"every value must be finite, got {a.tolist()}")
-        sag, front, turn = (min(1.0, max(-1.0, v)) for v in a.tolist())
+        if type(action) is np.ndarray and action.shape == (3,) and action.dtype.kind == "f":
+            values = action.tolist()  # the common case, without a conversion
+        else:
+            try:
+                a = np.asarray(action, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ArgumentError(
+                    "action", f"expected 3 numbers (sagittal, frontal, twist), got {action!r}"
+                ) from None
+            if a.shape != (3,):
+                raise ArgumentError(
+                    "action", f"expected shape (3,) (sagittal, frontal, twist), got shape {a.shape}"
+                )
+            values = a.tolist()
+        sag, front, turn = values
+        if not (_finite(sag) and _finite(front) and _finite(turn)):
+            raise ArgumentError("action", f"every value must be finite, got {values}")
+        sag = 1.0 if sag > 1.0 else (-1.0 if sag < -1.0 else sag)
+        front = 1.0 if front > 1.0 else (-1.0 if front < -1.0 else front)
+        turn = 1.0 if turn > 1.0 else (-1.0 if turn < -1.0 else turn)
         fwd, back, side, twist = self._action_scale
         return (sag * (fwd if sag >= 0.0 else back), front * side, turn * twist)
 
@@ -414,24 +425,23 @@ class CourseEnv(gymnasium.Env):
             out.append(c * dx + s * dy)
             out.append(-s * dx + c * dy)
         # Rays to walls and tape.
-        query = sim.world.space.segment_query_first
         reach = self.ray_range_m
-        filt = self._edge_filter
+        cast = self._cast
         for ux, uy in self._ray_dirs:
-            wx, wy = c * ux - s * uy, s * ux + c * uy
-            hit = query((x, y), (x + reach * wx, y + reach * wy), 0.0, filt)
-            out.append(reach if hit is None else hit.alpha * reach)
+            out.append(
+                reach * cast((x, y), (x + reach * (c * ux - s * uy), y + reach * (s * ux + c * uy)))
+            )
         # Projected obstacles, nearest first.
         if self.n_obstacles:
-            t = sim.t
             vx, vy = c * vf - s * vl, s * vf + c * vl
+            now = sim.world.projected_positions
+            prev, self._prev_projected = self._prev_projected, now
+            h = self._decision_dt
             seen = []
-            for ob, size in self._obstacles:
-                ox, oy = ob.position(t)
-                px, py = ob.position(t - 0.01)
+            for (ox, oy), (px, py), size in zip(now, prev, self._sizes, strict=True):
                 dx, dy = ox - x, oy - y
                 seen.append(
-                    (dx * dx + dy * dy, dx, dy, (ox - px) / 0.01 - vx, (oy - py) / 0.01 - vy, size)
+                    (dx * dx + dy * dy, dx, dy, (ox - px) / h - vx, (oy - py) / h - vy, size)
                 )
             seen.sort()
             for k in range(self.n_obstacles):
@@ -443,14 +453,16 @@ class CourseEnv(gymnasium.Env):
                     out += (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
         out.append(1.0 if any(sim.world.indicator_red) else 0.0)
         obs = np.array(out, dtype=np.float32)
-        return np.clip(obs, self._obs_low, self._obs_high, out=obs)
+        np.minimum(obs, self._obs_high, out=obs)  # two ufuncs: np.clip's wrapper costs more
+        return np.maximum(obs, self._obs_low, out=obs)
 
     def _info(self, new) -> dict[str, Any]:
         if self._card is not None:
             card = self._card
             reason = card.reason
         else:
-            card = ScoreCard.of(self.keeper.finish("request", False))  # no gates judged yet
+            card = self.keeper.finish("request", False)  # a new card, no gates judged yet
+            card.__class__ = ScoreCard  # the subclass adds only attribute access (no copy)
             card.reason = reason = "running"
         return {
             "score_card": card,
@@ -512,15 +524,41 @@ class CourseEnv(gymnasium.Env):
             self._window = None
 
 
+def _finite(v: float) -> bool:
+    return v - v == 0.0  # False for nan and ±inf
+
+
 def _nearest_index(xs: list[float], ys: list[float], x: float, y: float) -> int:
     """Index of the route sample nearest ``(x, y)`` (a full search, at reset)."""
     return min(range(len(xs)), key=lambda i: (xs[i] - x) ** 2 + (ys[i] - y) ** 2)
 
 
-def _edge_filter():
+def _ray_caster(space):
+    """``cast(start, end)``: the fraction of the way from start to end [0, 1] at which the ray
+    first meets a wall or floor tape (1 when it meets none). Straight through Chipmunk's C API
+    where pymunk has it (one reused result struct; ~4x faster than Space.segment_query_first)."""
     from pure_courses.world import _EDGE_FILTER
 
-    return _EDGE_FILTER
+    try:
+        from pymunk._chipmunk import ffi, lib
+
+        query, cspace = lib.cpSpaceSegmentQueryFirst, space._space
+        info = ffi.new("cpSegmentQueryInfo *")
+        null = ffi.NULL
+        filt = ffi.new("cpShapeFilter *", tuple(_EDGE_FILTER))[0]
+    except (ImportError, AttributeError):  # pragma: no cover - a pymunk without its cffi module
+        first = space.segment_query_first
+
+        def cast(start, end):
+            hit = first(start, end, 0.0, _EDGE_FILTER)
+            return 1.0 if hit is None else hit.alpha
+
+        return cast
+
+    def cast(start, end):
+        return 1.0 if query(cspace, start, end, 0.0, filt, info) == null else info.alpha
+
+    return cast
 
 
 register()
