@@ -4,8 +4,9 @@
 
 For each course, in one process (one core), render off:
 
-- **raw loop**: the project's Simulation with a held decision and no observers, stepped one rider
-  decision (control_hz / rider_hz = 2 periods) at a time: the floor the environment stands on;
+- **raw loop**: the project's Simulation with no observers, stepped one rider decision
+  (control_hz / rider_hz = 2 periods) at a time with the env's decisions (the same random actions
+  scaled to the rider's range): the floor the environment stands on;
 - **+ keeper**: the same with the score keeper observing (frames are built, as the env needs);
 - **env**: ``CourseEnv.step`` with uniform random actions drawn beforehand (observation, reward,
   end conditions and the running score card in ``info`` included), ``reset`` when an episode ends
@@ -37,21 +38,24 @@ from pure_courses.sim import Simulation
 COURSES = ("hallway-forward", "slalom", "projected-sweep", "braking", "indoor")
 
 
-def _raw(course, steps: int, keeper: bool) -> float:
-    """Decisions per second of the loop alone (a fall or the goal restarts it)."""
+def _raw(course, targets: list, keeper: bool) -> float:
+    """Decisions per second of the loop alone, riding the same decisions as the env (a fall or
+    the goal restarts it)."""
     rider = _AgentRider()
     sim = Simulation(course, load_profile("nominal"), rider, "hacs3")
     if keeper:
         sim.add_observer(ScoreKeeper.for_simulation(sim))
     every = sim.config.rider_every
-    rider.target = (0.05, 0.0, 0.0)
     t0 = time.perf_counter()
-    for _ in range(steps):
+    for target in targets:
+        rider.target = target
         for _ in range(every):
             sim.step()
+            if sim.result is not None:
+                break
         if sim.result is not None:
             sim.reset()
-    return steps / (time.perf_counter() - t0)
+    return len(targets) / (time.perf_counter() - t0)
 
 
 def _env(env: CourseEnv, actions: np.ndarray) -> tuple[float, int]:
@@ -104,10 +108,11 @@ def main() -> None:
         course = load_course(name)
         env = CourseEnv(course)
         actions = rng.uniform(-1.0, 1.0, (args.steps, 3)).astype(np.float32)
+        targets = [env._target(a) for a in actions]
         _env(env, actions[:500])  # warm-up: first-use costs of the process
-        _raw(course, 500, False)
-        raw = statistics.median(_raw(course, args.steps, False) for _ in range(args.repeat))
-        kept = statistics.median(_raw(course, args.steps, True) for _ in range(args.repeat))
+        _raw(course, targets[:500], False)
+        raw = statistics.median(_raw(course, targets, False) for _ in range(args.repeat))
+        kept = statistics.median(_raw(course, targets, True) for _ in range(args.repeat))
         runs = [_env(env, actions) for _ in range(args.repeat)]
         rate = statistics.median(r[0] for r in runs)
         obs_us, card_us = _parts(env)
