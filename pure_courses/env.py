@@ -67,9 +67,17 @@ import os
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
+
+try:
+    import gymnasium
+    from gymnasium import spaces
+except ModuleNotFoundError as err:  # an optional dependency
+    if err.name != "gymnasium":
+        raise
+    raise ModuleNotFoundError(
+        "pure_courses.env needs gymnasium: pip install 'pure-courses[gym]'", name="gymnasium"
+    ) from None
 
 from pure_courses import scoring
 from pure_courses._gym_registration import register
