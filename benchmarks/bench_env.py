@@ -13,8 +13,9 @@ For each course, in one process (one core), render off:
   (included in the time);
 - the parts of an env step measured alone: the observation and the running card.
 
-Medians of --repeat batches of --steps each, after an untimed warm-up. The first line says whether
-the compiled hot path ran (see README "Speed").
+Medians of --repeat batches of --steps each, after an untimed warm-up, timed by this process's CPU
+time (steps per second of one core, whatever else the machine runs; ``--wall`` for wall-clock
+time). The first line says whether the compiled hot path ran.
 """
 
 from __future__ import annotations
@@ -35,6 +36,12 @@ from pure_courses.env import CourseEnv, _AgentRider
 from pure_courses.scoring import ScoreKeeper
 from pure_courses.sim import Simulation
 
+
+def _clock() -> float:
+    return time.process_time() if CPU_TIME else time.perf_counter()
+
+
+CPU_TIME = True  # per core: this process's CPU time (--wall: wall-clock time)
 COURSES = ("hallway-forward", "slalom", "projected-sweep", "braking", "indoor")
 
 
@@ -46,7 +53,7 @@ def _raw(course, targets: list, keeper: bool) -> float:
     if keeper:
         sim.add_observer(ScoreKeeper.for_simulation(sim))
     every = sim.config.rider_every
-    t0 = time.perf_counter()
+    t0 = _clock()
     for target in targets:
         rider.target = target
         for _ in range(every):
@@ -55,20 +62,20 @@ def _raw(course, targets: list, keeper: bool) -> float:
                 break
         if sim.result is not None:
             sim.reset()
-    return len(targets) / (time.perf_counter() - t0)
+    return len(targets) / (_clock() - t0)
 
 
 def _env(env: CourseEnv, actions: np.ndarray) -> tuple[float, int]:
     """Env steps per second and the number of episodes ended."""
     env.reset(seed=0)
     ends = 0
-    t0 = time.perf_counter()
+    t0 = _clock()
     for a in actions:
         _, _, terminated, truncated, _ = env.step(a)
         if terminated or truncated:
             ends += 1
             env.reset()
-    return len(actions) / (time.perf_counter() - t0), ends
+    return len(actions) / (_clock() - t0), ends
 
 
 def _parts(env: CourseEnv, n: int = 2000) -> tuple[float, float]:
@@ -76,14 +83,14 @@ def _parts(env: CourseEnv, n: int = 2000) -> tuple[float, float]:
     env.reset(seed=0)
     for _ in range(50):
         env.step(np.array([0.3, 0.0, 0.0], np.float32))
-    t0 = time.perf_counter()
+    t0 = _clock()
     for _ in range(n):
         env._observation()
-    obs = (time.perf_counter() - t0) / n
-    t0 = time.perf_counter()
+    obs = (_clock() - t0) / n
+    t0 = _clock()
     for _ in range(n):
         ScoreCard.of(env.keeper.finish("request", False))
-    card = (time.perf_counter() - t0) / n
+    card = (_clock() - t0) / n
     return obs * 1e6, card * 1e6
 
 
@@ -94,9 +101,15 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=4000, help="steps per timed batch")
     ap.add_argument("--repeat", type=int, default=5, help="batches per measurement (median)")
     ap.add_argument("--courses", nargs="+", default=list(COURSES))
+    ap.add_argument(
+        "--wall", action="store_true", help="time by the wall clock instead of CPU time"
+    )
     args = ap.parse_args()
+    global CPU_TIME
+    CPU_TIME = not args.wall
     print(hot_path())
-    print(f"{args.steps} steps x {args.repeat} batches per cell; medians; one process (one core)")
+    clock = "CPU time of this process" if CPU_TIME else "wall-clock time"
+    print(f"{args.steps} steps x {args.repeat} batches per cell; medians; one process; {clock}")
     head = (
         f"{'course':16s} {'raw loop/s':>10s} {'+keeper/s':>10s} {'env/s':>8s} "
         f"{'env/raw':>7s} {'obs µs':>7s} {'card µs':>8s} {'episodes':>8s}"
