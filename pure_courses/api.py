@@ -66,14 +66,21 @@ class ScoreCard(scoring.ScoreCard):
     ``course``, ``rider``, ``scheme``, ``sensitivities``, ``seed`` and ``policy``.
     """
 
-    def __getattr__(self, name: str) -> Any:
-        run = self.__dict__.get("run") or {}
+    def __getattr__(self, name: str) -> Any:  # only for names the card itself does not have
+        run = self._run_info() if name != "run" and not name.startswith("__") else {}
         if name in run:
             return run[name]
         raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r}")
 
     def __dir__(self) -> list[str]:
-        return sorted({*super().__dir__(), *(self.__dict__.get("run") or {})})
+        return sorted({*super().__dir__(), *self._run_info()})
+
+    def _run_info(self) -> dict[str, Any]:
+        try:
+            run = object.__getattribute__(self, "run")  # unset while unpickling
+        except AttributeError:
+            return {}
+        return run if isinstance(run, dict) else {}
 
     @classmethod
     def of(cls, card: scoring.ScoreCard) -> ScoreCard:
@@ -298,6 +305,7 @@ def batch(
     resume: bool = False,
     executor: str = "local",
     address: str | None = None,
+    rerun_dir: str | os.PathLike | None = None,
     output: str = "auto",
 ):
     """Score many runs, as ``pure-courses batch``, and return the results table.
@@ -311,8 +319,8 @@ def batch(
         As ``--courses``, ``--riders``, ``--schemes`` (a list or ``"a,b"``), ``--sweep``
         (``"nu_p=0:1:0.25"``, a list of them, or ``{"nu_p": [0.2, 0.6]}``), ``--seeds``,
         ``--policy``.
-    jobs, out, resume, executor, address
-        As the CLI's. Without ``out`` the results go to a temporary directory that is removed
+    jobs, out, resume, executor, address, rerun_dir
+        As the CLI's (``rerun_dir``: ``--rerun-dir``, one recording per run). Without ``out`` the results go to a temporary directory that is removed
         after reading; with it, ``out/results.csv`` and ``out/results.parquet`` stay.
     output : {"auto", "pandas", "arrow"}
         ``auto``: a pandas DataFrame when pandas is installed, else a pyarrow Table.
@@ -332,6 +340,8 @@ def batch(
 
     if output not in ("auto", "pandas", "arrow"):
         raise ArgumentError("output", f"expected 'auto', 'pandas' or 'arrow', got {output!r}")
+    if executor not in ("local", "ray"):
+        raise ArgumentError("executor", f"expected 'local' or 'ray', got {executor!r}")
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
         raise ArgumentError("jobs", f"expected a whole number >= 1, got {jobs!r}")
     the_spec = _batch_spec(spec, courses, riders, schemes, sweep, seeds, policy)
@@ -346,6 +356,7 @@ def batch(
             resume=resume,
             executor=executor,
             address=address,
+            rerun_dir=None if rerun_dir is None else str(rerun_dir),
         )
         import pyarrow.parquet as pq
 

@@ -470,7 +470,10 @@ class CourseEnv(gymnasium.Env):
             reason = card.reason
         else:
             card = self.keeper.finish("request", False)  # a new card, no gates judged yet
-            card.__class__ = ScoreCard  # the subclass adds only attribute access (no copy)
+            try:
+                card.__class__ = ScoreCard  # the subclass adds only attribute access: no copy
+            except TypeError:  # a card class with another layout (slots)
+                card = ScoreCard.of(card)
             card.reason = reason = "running"
         return {
             "score_card": card,

@@ -137,6 +137,10 @@ def test_batch_from_a_spec_mapping_a_file_and_out(tmp_path):
         pure_courses.batch(courses=["no-such"])
     with pytest.raises(api.ArgumentError, match=r"^output: "):
         pure_courses.batch(courses="braking", output="excel")
+    with pytest.raises(api.ArgumentError, match=r"^executor: expected 'local' or 'ray'"):
+        pure_courses.batch(courses="braking", executor="slurm")
+    with pytest.raises(api.ArgumentError, match=r"^jobs: expected a whole number"):
+        pure_courses.batch(courses="braking", jobs=0)
 
 
 def test_package_batch_stays_callable_after_its_module_is_imported():
