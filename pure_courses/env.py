@@ -12,8 +12,9 @@ Action
     a wrong shape or a non-finite value raises :class:`~pure_courses.api.ArgumentError`.
     One step is one rider decision: ``control_hz / rider_hz`` loop periods (10 ms).
 
-Observation (``float32``; what the rider's :class:`~pure_courses.rider.Perception` holds that a
-person could sense; body frame: x forward, y left; SI units)
+Observation (``float32``; of what the rider's :class:`~pure_courses.rider.Perception` holds at
+the next decision, what a person could sense; body frame: x forward, y left; SI units; clipped to
+generous bounds no ride reaches)
     ====================  ======================================================================
     ``0:2``               own velocity (forward, left) [m/s]
     ``2``                 yaw rate [rad/s]
@@ -37,7 +38,8 @@ Reward (in score points; weights are constructor arguments)
     ``100 * route_completion``) minus, for each infraction the score keeper records in the step,
     its weight: by default ``penalty_weight * 100 * p`` with ``p`` the course's penalty of that
     kind (tape crossing, wall contact, projected-obstacle hit; missed gates when the episode
-    ends, truncated or not, as the card counts them) and ``fall_penalty`` for a fall; minus ``time_penalty`` per simulated second.
+    ends, truncated or not, as the card counts them) and ``fall_penalty`` for a fall; minus
+    ``time_penalty`` per simulated second. A timeout costs nothing beyond its missed gates.
 
 Ends
     ``terminated`` at the goal (or at rest after the light turned red on the braking test) and on
@@ -102,6 +104,7 @@ _BASE_OBS = 10  # velocity 2, yaw rate 1, heading 2, lean and twist 3, tilt 2
 MAX_SPEED_MPS = 10.0  # observation bounds: 5x the ball's top speed
 MAX_RATE_RAD_S = 50.0
 MAX_DISTANCE_M = 1000.0  # courses are rooms and buildings
+ROUTE_CACHE = 16  # smoothed routes kept for courses switched between at reset
 
 
 class _AgentRider(Policy):
@@ -216,7 +219,7 @@ class CourseEnv(gymnasium.Env):
         self.render_size = (int(render_size[0]), int(render_size[1]))
         self.config = SimConfig()
         self._decision_steps = self.config.rider_every
-        self._routes: dict[int, tuple[Course, RiderRoute]] = {}  # by id(course), course kept alive
+        self._routes: dict[Course, RiderRoute] = {}  # the courses ridden last (equal by value)
         self._set_course(load_course(course))
 
         t = self.profile.torso
@@ -260,13 +263,15 @@ class CourseEnv(gymnasium.Env):
 
     # ------------------------------------------------------------------ course
     def _set_course(self, course: Course) -> None:
+        self._given_course = course
         if self.time_limit_s is not None:
             course = dataclasses.replace(course, time_limit_s=float(self.time_limit_s))
         self.course = course
-        cached = self._routes.get(id(course))
-        if cached is None or cached[0] is not course:
-            cached = self._routes[id(course)] = (course, RiderRoute(course))
-        self.route = route = cached[1]
+        route = self._routes.pop(course, None) or RiderRoute(course)
+        self._routes[course] = route  # the most recent last
+        while len(self._routes) > ROUTE_CACHE:
+            del self._routes[next(iter(self._routes))]
+        self.route = route
         self._rx, self._ry = route.x.tolist(), route.y.tolist()
         self._route_every = max(1, round(self.route_spacing_m / SAMPLE_SPACING_M))
         self._route_len = course.route_length_m or 1.0
@@ -315,7 +320,7 @@ class CourseEnv(gymnasium.Env):
         super().reset(seed=seed)
         if options:
             course = self._course_from_options(options)
-            if course is not None and course is not self.course:
+            if course is not None and course != self._given_course:
                 self._set_course(course)
         sim_seed = int(self.np_random.integers(0, 2**31 - 1))  # sensor noise (when configured)
         self._rider = _AgentRider()
