@@ -205,3 +205,16 @@ def test_docstring_examples_run(module):
         optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE,
     )
     assert result.attempted >= 5 and result.failed == 0
+
+
+def test_run_outputs_record_and_snapshot_as_the_cli_does(tmp_path):
+    rec, png, out = tmp_path / "run.rec", tmp_path / "end.png", tmp_path / "replay.json"
+    card = pure_courses.run("braking", nu_p=0.7, record=rec, snapshot=[f"t=end:{png}"])
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b"\x89PNG"
+    assert main(["replay", str(rec), "--json", str(out)]) == 0  # the recording is the same run
+    replayed = json.loads(out.read_text())
+    assert (replayed["time_s"], replayed["score"], replayed["reason"]) == (
+        card.time_s,
+        card.score,
+        card.reason,
+    )
