@@ -341,8 +341,9 @@ class CourseEnv(gymnasium.Env):
         sim.notify("on_start", sim)
         self._cast = _ray_caster(sim.world.space)
         self._decision_dt = self._decision_steps * self.config.dt
+        self._prev_t = sim.t - self._decision_dt
         self._prev_projected = tuple(  # where they were one decision before the start
-            ob.position(sim.t - self._decision_dt) for ob in self.course.projected_obstacles
+            ob.position(self._prev_t) for ob in self.course.projected_obstacles
         )
         self._hint = _nearest_index(self._rx, self._ry, *self.course.start.position)
         self._completion = 0.0
@@ -449,7 +450,8 @@ class CourseEnv(gymnasium.Env):
             vx, vy = c * vf - s * vl, s * vf + c * vl
             now = sim.world.projected_positions
             prev, self._prev_projected = self._prev_projected, now
-            h = self._decision_dt
+            h = (sim.t - self._prev_t) or self._decision_dt  # one decision, or less at the end
+            self._prev_t = sim.t
             seen = []
             for (ox, oy), (px, py), size in zip(now, prev, self._sizes, strict=True):
                 dx, dy = ox - x, oy - y

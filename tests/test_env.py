@@ -88,7 +88,18 @@ def test_projected_obstacles_and_light_are_observed():
     x, y = env.sim.world.pos
     ox, oy = ob.position(0.0)
     assert math.hypot(block[1], block[2]) == pytest.approx(math.hypot(ox - x, oy - y), rel=1e-5)
-    assert obs[36] == 0.0 if len(env.course.projected_obstacles) < 2 else obs[36] == 1.0
+    assert len(env.course.projected_obstacles) == 1 and obs[36] == 0.0  # the second slot: empty
+    for _ in range(30):
+        obs, *_ = env.step([0.6, 0.0, 0.0])
+    # relative velocity: the obstacle's along its path minus the device's, in the body frame
+    sim, t = env.sim, env.sim.t
+    (ox, oy), (px, py) = ob.position(t), ob.position(t - 0.01)
+    vx, vy = sim.loop.velocity_world()
+    c, s = math.cos(sim.loop.psi), math.sin(sim.loop.psi)
+    dvx, dvy = (ox - px) / 0.01 - vx, (oy - py) / 0.01 - vy
+    assert math.hypot(ox - px, oy - py) > 0.001 and math.hypot(vx, vy) > 0.05  # both move
+    assert obs[33] == pytest.approx(c * dvx + s * dvy, abs=1e-5)
+    assert obs[34] == pytest.approx(-s * dvx + c * dvy, abs=1e-5)
     braking = CourseEnv("braking")
     obs, _ = braking.reset(seed=0)
     assert obs[-1] == 0.0
