@@ -27,6 +27,10 @@ def __getattr__(name: str):
         from pure_courses import api
 
         return getattr(api, name)
+    if name == "env":  # the Gymnasium environment's module (imports gymnasium)
+        import importlib
+
+        return importlib.import_module("pure_courses.env")
     raise AttributeError(f"module 'pure_courses' has no attribute {name!r}")
 
 
