@@ -34,7 +34,7 @@ from typing import Any
 
 from pure_courses import scoring
 from pure_courses.course import Course, parse_course
-from pure_courses.errors import PureCoursesError
+from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.rider.profile import RiderProfile
 
 __all__ = [
@@ -248,7 +248,9 @@ def run(
     ...
     pure_courses.api.ArgumentError: nu_q: unknown argument; sensitivities are nu, nu_p, nu_i, nu_z
     """
-    from pure_courses.runner import build_simulation, load_policy_spec
+    from pure_courses.rider import make_policy
+    from pure_courses.runner import load_policy_spec
+    from pure_courses.sim import Simulation
 
     sens = sensitivity_overrides(scheme, sensitivities)
     the_course = load_course(course)
@@ -261,9 +263,14 @@ def run(
             raise ArgumentError("key_script", "policy 'keyboard' needs a key script file")
         options["key_script"] = str(key_script)
     try:
-        sim = build_simulation(the_course, profile, scheme, sens, seed, name, options)
+        rider_policy = make_policy(name, **options)
+    except ConfigError:  # a policy or key script file's fault: it names the file and key
+        raise
     except PureCoursesError as err:
-        raise ArgumentError("policy" if "polic" in str(err) else "scheme", str(err)) from None
+        raise ArgumentError("policy", str(err)) from None
+    except TypeError as err:  # options the policy does not take
+        raise ArgumentError("policy", f"{name}: {err}") from None
+    sim = Simulation(the_course, profile, rider_policy, scheme, sens, seed=seed)
     keeper = scoring.ScoreKeeper.for_simulation(sim, {"policy": name})
     sim.add_observer(keeper)
     if record is not None:
