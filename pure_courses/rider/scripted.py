@@ -71,6 +71,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from pure_courses.rider.human import human_brake_lean, start_human_braking
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.profile import RiderProfile
 from pure_courses.rider.registry import register_policy
@@ -170,6 +171,9 @@ class ScriptedPolicy(Policy):
         Overrides the profile's preferred cruise speed [m/s].
     gains : ScriptedGains, optional
         Overrides the default gains.
+    braking : {"human", "ideal"}
+        On the braking test: the human braking model (:mod:`pure_courses.rider.human`,
+        default) or the idealised rider (no reaction time, full backward lean).
     **overrides
         Single gains by name, e.g. ``ScriptedPolicy(a_plan_mps2=0.2)``.
 
@@ -184,8 +188,12 @@ class ScriptedPolicy(Policy):
         self,
         cruise_speed_mps: float | None = None,
         gains: ScriptedGains | None = None,
+        braking: str = "human",
         **overrides: float,
     ):
+        if braking not in ("human", "ideal"):
+            raise ValueError(f"braking: expected 'human' or 'ideal', got {braking!r}")
+        self.braking_model = braking
         self.cruise_override = cruise_speed_mps
         self.gains = replace(gains or ScriptedGains(), **overrides)
         self._route_cache: dict[int, tuple[object, RiderRoute]] = {}
@@ -214,6 +222,9 @@ class ScriptedPolicy(Policy):
         else:
             self.threshold = math.inf
         self.cruise = cruise
+        self.human = None
+        if self.braking_test and self.braking_model == "human":
+            self.human = start_human_braking(profile, self.rng, self.threshold)
         yaw_rate_max = min(
             g.yaw_rate_max_rad_s,
             g.twist_use_fraction * profile.torso.twist_rad * YAW_RATE_PER_TWIST,
@@ -339,7 +350,9 @@ class ScriptedPolicy(Policy):
             band = g.learn_band_mps
             rate = self.ki * max(-band, min(band, err)) / max(v_ref, g.learn_speed_floor_mps)
             self.cruise_gain = max(0.0, min(g.cruise_gain_max, self.cruise_gain + rate * dt))
-        if self.braking_test:
+        if self.human is not None:
+            lean_f = human_brake_lean(self, p, lean_f, dt)
+        elif self.braking_test:
             lean_f = self._braking(p, lean_f)
         twist = self._twist(p, proj.s, speed)
         if self.noise > 0.0:  # the rider's own unsteadiness, kept within the range of motion

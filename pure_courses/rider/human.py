@@ -1,0 +1,385 @@
+"""A human braking model for the scripted rider on the braking test (SPEC.md §6.3, issue 17).
+
+The idealised rider reacts to the red light at once and leans back to the end of its range. A
+person does not: the light is seen a visual reaction time later (which varies from trial to
+trial), the green phase is ridden at a self-selected acceleration (a held forward lean, so the
+speed overshoots 1.4 m/s by what the device gains during the reaction), and the stop is a
+controlled one — the rider aims at a deceleration and leans back as far as needed to keep to it,
+up to a share of the backward range (the effort), moving the torso at a share of the body's
+lean rate (which sets the hip torque used). The parameters (:class:`HumanBraking`) are named with
+units; their defaults are the experienced pilot riders' (calibrated on the published pilot
+facts only, rider_models/README.md), and :func:`derive_braking` gives novice values from stated
+rules. The torso layer (§6.2) still adds the profile's ``reaction_delay_s`` to every decision.
+
+Per run, :class:`BrakingRider` is the state machine the scripted policy calls once per tick on
+the braking course: ``green`` → ``react`` (red, not yet seen) → ``brake`` → ``stopped``, or
+``abort`` when the lane runs out before the light turns red.
+
+A profile may carry an optional ``human`` section (:func:`parse_human_section`)::
+
+    human:
+      light_reaction_s: 0.30        # any HumanBraking field, overriding the derived value
+      tuned:                        # written by `pure-courses tune`
+        hacs3: {nu_p: 0.55, nu_i: 0.12, nu_z: 0.9}
+
+Examples
+--------
+>>> exp = derive_braking("able_bodied", "experienced")
+>>> nov = derive_braking("able_bodied", "novice")
+>>> nov.light_reaction_s > exp.light_reaction_s, nov.brake_effort < exp.brake_effort
+(True, True)
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import random
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, replace
+from typing import Any
+
+from pure_courses.errors import ConfigError
+
+__all__ = [
+    "NOVICE_RULES",
+    "WHEELCHAIR_RULES",
+    "BrakingRider",
+    "HumanBraking",
+    "HumanSection",
+    "age_reaction_s",
+    "human_brake_lean",
+    "start_human_braking",
+    "braking_for_profile",
+    "derive_braking",
+    "parse_human_section",
+]
+
+NOMINAL_LEAN_FORWARD_RAD = math.radians(22.0)  # the tuning rider's forward range (gain scale)
+TUNABLE = ("nu", "nu_p", "nu_i", "nu_z")
+
+
+@dataclass(frozen=True)
+class HumanBraking:
+    """How a rider rides the braking test. Defaults: the experienced pilot riders.
+
+    Attributes
+    ----------
+    light_reaction_s : float
+        Mean visual reaction time to the light turning red [s], before the decision to brake
+        (the torso layer then adds the profile's ``reaction_delay_s``).
+    light_reaction_sd_s : float
+        Trial-to-trial standard deviation of that reaction time [s] (drawn from the run's seed).
+    min_reaction_s : float
+        Floor of a drawn reaction time [s] (no anticipation of the light).
+    accel_lean_fraction : float
+        Forward lean the rider takes while green, as a share of the forward range
+        (self-selected acceleration), until the speed reaches ``accel_ease_at`` times the
+        threshold; then the scripted speed loop rides on toward its braking-test speed, which
+        with the reaction time and the device's lag sets the overshoot past the threshold [1].
+    accel_ease_at : float
+        Share of the threshold speed at which the rider eases off the firm lean [1].
+    accel_build_per_s : float
+        While the light stays green the rider leans further, by this share of the forward
+        range per second, up to the whole range: on the firm lean from the start, and on what
+        the speed loop asks after ``accel_patience_s`` (so a scheme that answers slowly still
+        gets over the threshold) [1/s].
+    accel_patience_s : float
+        Green time after which the rider adds to the speed loop's lean [s].
+    accel_lean_rate_fraction : float
+        Share of the maximum lean rate used to lean into the acceleration [1].
+    brake_decel_mps2 : float
+        Deceleration the rider aims at once braking [m/s²].
+    brake_effort : float
+        Most backward lean used while braking, as a share of the backward range [1].
+    brake_gain_rad_per_mps : float
+        Backward lean per m/s of speed above the aimed-at speed profile, for the nominal
+        forward range (scaled with the rider's range like the scripted speed loop) [rad/(m/s)].
+    brake_lean_rate_fraction : float
+        Share of the maximum lean rate the brake lean moves at; sets the hip torque used [1].
+    stop_speed_mps : float
+        Below this speed the rider counts itself stopped and sits upright [m/s].
+    """
+
+    light_reaction_s: float = 0.24
+    light_reaction_sd_s: float = 0.04
+    min_reaction_s: float = 0.12
+    accel_lean_fraction: float = 0.75
+    accel_ease_at: float = 0.95
+    accel_patience_s: float = 3.0
+    accel_build_per_s: float = 0.1
+    accel_lean_rate_fraction: float = 0.5
+    brake_decel_mps2: float = 1.5
+    brake_effort: float = 0.8
+    brake_gain_rad_per_mps: float = 0.6
+    brake_lean_rate_fraction: float = 0.7
+    stop_speed_mps: float = 0.05
+
+
+# Units and allowed interval of every field (the profile's `human` section checks against them).
+FIELD_RANGES: dict[str, tuple[str, float, float]] = {
+    "light_reaction_s": ("s", 0.0, 2.0),
+    "light_reaction_sd_s": ("s", 0.0, 0.5),
+    "min_reaction_s": ("s", 0.0, 1.0),
+    "accel_lean_fraction": ("1", 0.05, 1.0),
+    "accel_ease_at": ("1", 0.0, 1.5),
+    "accel_patience_s": ("s", 0.0, 30.0),
+    "accel_build_per_s": ("1/s", 0.0, 2.0),
+    "accel_lean_rate_fraction": ("1", 0.05, 1.0),
+    "brake_decel_mps2": ("m/s^2", 0.05, 5.0),
+    "brake_effort": ("1", 0.05, 1.0),
+    "brake_gain_rad_per_mps": ("rad/(m/s)", 0.0, 5.0),
+    "brake_lean_rate_fraction": ("1", 0.05, 1.0),
+    "stop_speed_mps": ("m/s", 0.005, 0.5),
+}
+
+# Novice = experienced pilot values changed by these factors (less practice: slower, less
+# decisive). Stated rules, not fitted: see rider_models/README.md for the reasoning.
+NOVICE_RULES: dict[str, float] = {
+    "light_reaction_s": 1.25,  # unpractised stimulus-response mapping
+    "light_reaction_sd_s": 1.5,  # less consistent from trial to trial
+    "accel_lean_fraction": 0.8,  # more cautious acceleration
+    "accel_lean_rate_fraction": 0.8,
+    "brake_decel_mps2": 0.8,  # a gentler stop aimed at
+    "brake_effort": 0.85,  # less of the range dared
+    "brake_lean_rate_fraction": 0.75,  # slower, less decisive lean
+}
+# Manual wheelchair users (pilot): the same shares of their own range, rate and torque while
+# braking, but a gentler acceleration eased off earlier (less trunk range in reserve to brake
+# with). Magnitudes set by the pilot fact "the wheelchair user braked shorter and quicker".
+WHEELCHAIR_RULES: dict[str, float] = {
+    "accel_lean_fraction": 2.0 / 3.0,
+    "accel_ease_at": 0.8,
+}
+AGE_REACTION_FROM_Y = 50.0  # [y] simple reaction time changes little before this age ...
+AGE_REACTION_S_PER_Y = 0.0015  # [s/y] ... and slows by about this much per year after it
+
+
+def derive_braking(group: str, experience: str, base: HumanBraking | None = None) -> HumanBraking:
+    """Braking parameters for a group and experience from the experienced pilot values.
+
+    Wheelchair users get :data:`WHEELCHAIR_RULES` (otherwise the same shares of their own,
+    smaller, range, rate and torque: the body model carries the difference); novices then get
+    :data:`NOVICE_RULES` on top.
+    """
+    out = base or HumanBraking()
+    if group == "manual_wheelchair_user":
+        out = _scaled(out, WHEELCHAIR_RULES)
+    if experience == "novice":
+        out = _scaled(out, NOVICE_RULES)
+    return out
+
+
+def _scaled(params: HumanBraking, factors: Mapping[str, float]) -> HumanBraking:
+    values = {}
+    for key, factor in factors.items():
+        _, lo, hi = FIELD_RANGES[key]
+        values[key] = min(hi, max(lo, getattr(params, key) * factor))
+    return replace(params, **values)
+
+
+def age_reaction_s(age_y: float) -> float:
+    """Extra visual reaction time [s] at ``age_y`` [y] (0 below :data:`AGE_REACTION_FROM_Y`)."""
+    return max(0.0, age_y - AGE_REACTION_FROM_Y) * AGE_REACTION_S_PER_Y
+
+
+# --------------------------------------------------------------------------------------------
+# The profile section
+
+
+@dataclass(frozen=True)
+class HumanSection:
+    """A profile's optional ``human`` section: braking overrides and tuned sensitivities.
+
+    Attributes
+    ----------
+    overrides : tuple of (name, value)
+        :class:`HumanBraking` fields given in the file (the rest are derived).
+    tuned : tuple of (scheme, ((sensitivity, value), ...))
+        Sensitivities ``pure-courses tune`` found for a scheme; runs with that scheme use them
+        unless the CLI or a batch grid gives others.
+    """
+
+    overrides: tuple[tuple[str, float], ...] = ()
+    tuned: tuple[tuple[str, tuple[tuple[str, float], ...]], ...] = ()
+
+    def tuned_for(self, scheme: str) -> dict[str, float]:
+        """The tuned sensitivities for ``scheme`` (lower case), or ``{}``."""
+        return dict(dict(self.tuned).get(scheme.lower(), ()))
+
+    def to_dict(self) -> dict[str, Any]:
+        out: dict[str, Any] = dict(self.overrides)
+        if self.tuned:
+            out["tuned"] = {s: dict(v) for s, v in self.tuned}
+        return out
+
+
+def parse_human_section(data: Any, source: str, path: str = "human") -> HumanSection:
+    """Validate a profile's ``human`` mapping; one-line :class:`ConfigError` on a fault.
+
+    Accepts any :class:`HumanBraking` field (a number in its interval, :data:`FIELD_RANGES`)
+    and ``tuned: {SCHEME: {nu|nu_p|nu_i|nu_z: number in [0, 1]}}``.
+    """
+    allowed = (*FIELD_RANGES, "tuned")
+    if not isinstance(data, Mapping):
+        raise ConfigError(source, path, f"expected a mapping with keys {', '.join(allowed)}")
+    overrides = []
+    for key, value in data.items():
+        where = f"{path}.{key}"
+        if key == "tuned":
+            continue
+        if key not in FIELD_RANGES:
+            close = difflib.get_close_matches(str(key), allowed, n=1)
+            hint = f"did you mean '{close[0]}'?" if close else f"valid keys: {', '.join(allowed)}"
+            raise ConfigError(source, where, f"unknown key; {hint}")
+        unit, lo, hi = FIELD_RANGES[key]
+        overrides.append((key, _number(value, lo, hi, unit, source, where)))
+    tuned = []
+    raw = data.get("tuned", {}) or {}
+    if not isinstance(raw, Mapping):
+        raise ConfigError(source, f"{path}.tuned", "expected a mapping SCHEME -> {nu_p: ...}")
+    for scheme, sens in raw.items():
+        where = f"{path}.tuned.{scheme}"
+        if not isinstance(sens, Mapping):
+            raise ConfigError(source, where, "expected a mapping of sensitivities, e.g. {nu_p: 0.5}")
+        items = []
+        for k, v in sens.items():
+            if k not in TUNABLE:
+                raise ConfigError(source, f"{where}.{k}", f"unknown; valid: {', '.join(TUNABLE)}")
+            items.append((k, _number(v, 0.0, 1.0, "", source, f"{where}.{k}")))
+        tuned.append((str(scheme).lower(), tuple(items)))
+    return HumanSection(tuple(overrides), tuple(tuned))
+
+
+def _number(value: Any, lo: float, hi: float, unit: str, source: str, where: str) -> float:
+    unit = "" if unit in ("", "1") else f" {unit}"
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(source, where, f"expected a number in [{lo:g}, {hi:g}]{unit}")
+    x = float(value)
+    if not (math.isfinite(x) and lo <= x <= hi):
+        raise ConfigError(source, where, f"must be in [{lo:g}, {hi:g}]{unit}; got {value!r}")
+    return x
+
+
+def braking_for_profile(profile: Any) -> HumanBraking:
+    """The profile's braking parameters: derived from its group and experience, then the
+    ``human`` section's overrides."""
+    params = derive_braking(profile.group, profile.experience)
+    section = getattr(profile, "human", None)
+    if section is not None and section.overrides:
+        params = replace(params, **dict(section.overrides))
+    return params
+
+
+# --------------------------------------------------------------------------------------------
+# The per-run behaviour
+
+
+class BrakingRider:
+    """The braking test as a person rides it; one per run, called every rider tick.
+
+    Parameters
+    ----------
+    params : HumanBraking
+    profile : RiderProfile
+    rng : random.Random
+        The run's seeded generator; one draw gives this trial's reaction time.
+    threshold_mps : float
+        The indicator's speed threshold [m/s].
+    """
+
+    names = ("green", "react", "brake", "abort", "stopped")
+
+    def __init__(self, params: HumanBraking, profile: Any, rng: random.Random, threshold_mps: float):
+        self.params = params
+        self.threshold = threshold_mps
+        lo, hi = profile.sagittal_range_rad
+        self.lean_back_max = -params.brake_effort * (-lo)
+        self.lean_accel = params.accel_lean_fraction * hi
+        self.lean_fwd_max = hi
+        rate = profile.torso.max_lean_rate_rad_s
+        self.accel_rate = params.accel_lean_rate_fraction * rate
+        self.brake_rate = params.brake_lean_rate_fraction * rate
+        self.gain = params.brake_gain_rad_per_mps * hi / NOMINAL_LEAN_FORWARD_RAD
+        draw = rng.gauss(params.light_reaction_s, params.light_reaction_sd_s)
+        self.reaction_s = max(params.min_reaction_s, draw)
+        self.state = "green"
+        self.lean = 0.0  # the rider's own lean target, rate limited
+        self.t_go: float | None = None
+        self.extra = 0.0  # [share of the forward range] added to the firm lean while green
+        self.late = 0.0  # ... and to the speed loop's lean after accel_patience_s
+        self.t_red: float | None = None
+        self.t_brake: float | None = None
+        self.v_brake = 0.0
+
+    def _toward(self, target: float, rate: float, dt: float) -> float:
+        step = rate * dt
+        d = target - self.lean
+        self.lean += step if d > step else (-step if d < -step else d)
+        return self.lean
+
+    def lean_f(
+        self, t: float, speed: float, red: bool, room: bool, cruise_lean: float, dt: float
+    ) -> float:
+        """Desired sagittal lean [rad] at time ``t`` [s] and ``speed`` [m/s]; ``room``: the lane
+        still leaves room to stop; ``cruise_lean`` [rad]: what the policy's speed loop asks for.
+        Returns NaN once stopped (the caller's speed loop then holds still)."""
+        p = self.params
+        if self.state == "stopped":
+            return math.nan
+        if self.state == "green":
+            if red:
+                self.state, self.t_red = "react", t
+            elif not room:
+                self.state, self.t_brake, self.v_brake = "abort", t, speed
+        if self.state == "react" and t - self.t_red >= self.reaction_s:
+            self.state, self.t_brake, self.v_brake = "brake", t, speed
+        if self.state in ("green", "react"):
+            if self.t_go is None:
+                self.t_go = t
+            # The longer the light stays green, the further the rider leans (up to the range).
+            if self.state == "green":
+                self.extra = p.accel_build_per_s * (t - self.t_go)
+                self.late = p.accel_build_per_s * max(0.0, t - self.t_go - p.accel_patience_s)
+            if speed < p.accel_ease_at * self.threshold:
+                firm = min(1.0, p.accel_lean_fraction + self.extra) * self.lean_fwd_max
+                return self._toward(max(cruise_lean, firm), self.accel_rate, dt)
+            target = min(self.lean_fwd_max, cruise_lean + self.late * self.lean_fwd_max)
+            return self._toward(target, self.accel_rate, dt)
+        if speed < p.stop_speed_mps:
+            self.state = "stopped"
+            return math.nan
+        # Keep to the aimed-at deceleration: lean back by the speed in excess of the plan.
+        v_plan = max(0.0, self.v_brake - p.brake_decel_mps2 * (t - self.t_brake))
+        target = max(self.lean_back_max, min(0.0, -self.gain * (speed - v_plan)))
+        return self._toward(target, self.brake_rate, dt)
+
+
+def field_names() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(HumanBraking))
+
+
+# --------------------------------------------------------------------------------------------
+# The scripted policy's two hooks (kept here so scripted.py changes by two calls)
+
+_PHASE = {"green": "ride", "react": "ride", "brake": "brake", "abort": "abort", "stopped": "stopped"}
+
+
+def start_human_braking(profile: Any, rng: random.Random, threshold_mps: float) -> BrakingRider:
+    """The braking state machine for a run of ``profile`` (called from the policy's reset)."""
+    return BrakingRider(braking_for_profile(profile), profile, rng, threshold_mps)
+
+
+def human_brake_lean(policy: Any, p: Any, lean_f: float, dt: float) -> float:
+    """The scripted policy's sagittal lean [rad] on the braking test this tick.
+
+    ``lean_f`` is what the policy's speed loop asks for; it is kept once the rider has stopped
+    (the loop then holds still at zero speed). The policy's ``phase`` follows the state.
+    """
+    g = policy.gains
+    remaining = policy.route.length - policy.s
+    room = remaining > p.speed**2 / (2.0 * g.abort_decel_mps2) + g.abort_margin_m
+    human: BrakingRider = policy.human
+    lean = human.lean_f(p.t, p.speed, any(p.indicator_red), room, lean_f, dt)
+    policy.phase = _PHASE[human.state]
+    return lean_f if math.isnan(lean) else lean
