@@ -95,7 +95,13 @@ def build_simulation(
     policy_options: dict[str, Any] | None = None,
     config: SimConfig | None = None,
 ) -> Simulation:
-    """A ready :class:`Simulation` for the named policy (default: the scripted rider)."""
+    """A ready :class:`Simulation` for the named policy (default: the scripted rider).
+
+    The profile's tuned sensitivities for ``scheme`` (its ``human.tuned`` section, written by
+    ``pure-courses tune``) apply unless ``sensitivities`` gives others."""
+    if profile.human is not None:
+        tuned = profile.human.tuned_for(str(scheme))
+        sensitivities = {**tuned, **{k: v for k, v in (sensitivities or {}).items() if v is not None}}
     pol = make_policy(policy, **(policy_options or {}))
     return Simulation(course, profile, pol, scheme, sensitivities, seed=seed, config=config)
 

@@ -203,6 +203,7 @@ class RiderProfile:
     sensitivities: Sensitivities
     tau_p_ref_nm: float
     description: str = ""
+    human: Any = None  # the optional `human` section (rider/human.py: HumanSection) or None
     source_path: str = field(default="<string>", compare=False, repr=False)
     source_text: str = field(default="", compare=False, repr=False)
 
@@ -287,6 +288,8 @@ class RiderProfile:
             },
             "tau_p_ref_nm": self.tau_p_ref_nm,
         }
+        if self.human is not None:
+            out["human"] = self.human.to_dict()
         return out
 
 
@@ -520,7 +523,7 @@ TOP_STRINGS: dict[str, tuple[str, ...] | None] = {
     "group": GROUPS,
     "experience": EXPERIENCES,
 }
-OPTIONAL_TOP = frozenset({"description", "tau_p_ref_nm"})
+OPTIONAL_TOP = frozenset({"description", "tau_p_ref_nm", "human"})
 TOP_KEYS: tuple[str, ...] = (
     "name",
     "description",
@@ -535,6 +538,7 @@ TOP_KEYS: tuple[str, ...] = (
     "noise",
     "sensitivities",
     "tau_p_ref_nm",
+    "human",
 )
 
 
@@ -606,9 +610,19 @@ def parse_profile(
         sensitivities=Sensitivities(**sec["sensitivities"]),
         tau_p_ref_nm=tau_p_ref,
         description=strings.get("description", ""),
+        human=_human(top, source),
         source_path=source,
         source_text=text,
     )
+
+
+def _human(top: Mapping[str, Any], source: str) -> Any:
+    """The optional ``human`` section (braking parameters, tuned sensitivities), or None."""
+    if top.get("human") is None:
+        return None
+    from pure_courses.rider.human import parse_human_section
+
+    return parse_human_section(top["human"], source)
 
 
 def _join(path: str, key: str) -> str:

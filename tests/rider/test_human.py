@@ -1,0 +1,160 @@
+"""The human braking model: calibration facts of the experienced pilot riders (issue 17), the
+novice rules, the profile section and the cohort files."""
+
+from __future__ import annotations
+
+import statistics
+
+import pytest
+
+from pure_courses.cohort import load_cohort
+from pure_courses.errors import ConfigError
+from pure_courses.paths import courses_dir
+from pure_courses.rider import load_profile, parse_profile
+from pure_courses.rider.human import NOVICE_RULES, HumanBraking, derive_braking
+from pure_courses.runner import build_simulation, resolve_course
+from pure_courses.scoring import ScoreKeeper
+
+SEEDS = (0, 1, 2)  # three trials per condition, as in the protocol
+ROOT = courses_dir().parent
+
+
+def _trials(profile, scheme):
+    course = resolve_course("braking")
+    cards = []
+    for seed in SEEDS:
+        sim = build_simulation(course, profile, scheme, None, seed)
+        keeper = ScoreKeeper.for_simulation(sim, {})
+        sim.add_observer(keeper)
+        sim.run()
+        cards.append(keeper.card)
+    return cards
+
+
+def _mean(cards, key):
+    return statistics.mean(c.metrics[key] for c in cards)
+
+
+@pytest.fixture(scope="module")
+def pilots():
+    cohort = load_cohort(ROOT / "cohorts" / "experienced.yaml")
+    ab, mw = (ind.profile() for ind in cohort.individuals)
+    return {"ab": ab, "mw": mw}
+
+
+@pytest.fixture(scope="module")
+def hacs3(pilots):
+    return {k: _trials(p, "hacs3") for k, p in pilots.items()}
+
+
+def test_pilots_hacs3_braking_time_and_distance_match_the_study(hacs3):
+    assert all(c.completed for cards in hacs3.values() for c in cards)
+    time_s = statistics.mean(_mean(cards, "braking_time_s") for cards in hacs3.values())
+    dist_m = statistics.mean(_mean(cards, "braking_distance_m") for cards in hacs3.values())
+    assert abs(time_s - 1.8) <= 0.3, time_s
+    assert abs(dist_m - 2.1) <= 0.35, dist_m
+
+
+def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
+    ab, mw = hacs3["ab"], hacs3["mw"]
+    assert _mean(mw, "braking_distance_m") < _mean(ab, "braking_distance_m")
+    assert _mean(mw, "braking_time_s") < _mean(ab, "braking_time_s")
+    # ... while the able-bodied rider uses more lean and a larger interaction moment
+    assert _mean(ab, "torso_rom_deg") > _mean(mw, "torso_rom_deg")
+    assert _mean(ab, "max_phri_nm") > _mean(mw, "max_phri_nm")
+
+
+def test_able_bodied_pilot_effort_hacs1_lowest_hacs3_second_hacs2_above(pilots):
+    effort = {s: _mean(_trials(pilots["ab"], s), "braking_effort") for s in ("hacs1", "hacs2", "hacs3")}
+    assert effort["hacs1"] < effort["hacs3"] < effort["hacs2"], effort
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+def test_both_pilots_complete_all_five_schemes_with_hacs1_lowest_rom_and_moment(pilots):
+    for profile in pilots.values():
+        cards = {s: _trials(profile, s) for s in ("hics1", "hics2", "hacs1", "hacs2", "hacs3")}
+        assert all(c.completed for cs in cards.values() for c in cs)
+        for key in ("braking_effort", "torso_rom_deg", "max_phri_nm"):
+            ranked = sorted(cards, key=lambda s: _mean(cards[s], key))
+            assert ranked[:2] == ["hacs1", "hacs3"], (key, ranked)
+
+
+def test_novice_values_follow_the_stated_rules_not_a_fit():
+    exp = derive_braking("able_bodied", "experienced")
+    nov = derive_braking("able_bodied", "novice")
+    assert exp == HumanBraking()
+    for key, factor in NOVICE_RULES.items():
+        assert getattr(nov, key) == pytest.approx(getattr(exp, key) * factor)
+    assert nov.light_reaction_s > exp.light_reaction_s and nov.brake_effort < exp.brake_effort
+
+
+def test_reaction_time_varies_from_trial_to_trial_with_the_seed(pilots):
+    from random import Random
+
+    from pure_courses.rider.human import BrakingRider, braking_for_profile
+
+    p = pilots["ab"]
+    draws = [BrakingRider(braking_for_profile(p), p, Random(s), 1.4).reaction_s for s in range(40)]
+    assert len(set(draws)) == 40
+    assert statistics.mean(draws) == pytest.approx(HumanBraking().light_reaction_s + 0.0, abs=0.02)
+    assert 0.02 < statistics.stdev(draws) < 0.06
+    again = BrakingRider(braking_for_profile(p), p, Random(3), 1.4).reaction_s
+    assert again == draws[3]
+
+
+def test_profile_human_section_round_trips_and_refuses_faults():
+    d = load_profile("nominal").to_dict()
+    d["human"] = {"brake_effort": 0.6, "tuned": {"hacs3": {"nu_p": 0.4, "nu_i": 0.05}}}
+    p = parse_profile(d)
+    assert parse_profile(p.to_dict()) == p
+    assert p.human.tuned_for("HACS3") == {"nu_p": 0.4, "nu_i": 0.05}
+    for bad, where in (
+        ({"brake_efort": 0.6}, "human.brake_efort: unknown key; did you mean 'brake_effort'?"),
+        ({"brake_effort": 2}, "human.brake_effort: must be in [0.05, 1]"),
+        ({"tuned": {"hacs3": {"nu_x": 0.1}}}, "human.tuned.hacs3.nu_x: unknown"),
+    ):
+        d["human"] = bad
+        with pytest.raises(ConfigError, match=where.replace("[", r"\[").replace("?", r"\?")):
+            parse_profile(d, source="r.yaml")
+
+
+def test_tuned_sensitivities_are_used_by_runs_unless_overridden():
+    d = load_profile("nominal").to_dict()
+    d["human"] = {"tuned": {"hacs3": {"nu_p": 0.33}}}
+    p = parse_profile(d)
+    course = resolve_course("hallway-forward")
+    assert build_simulation(course, p, "hacs3").loop.sensitivities()["nu_p"] == 0.33
+    assert build_simulation(course, p, "hacs1").loop.sensitivities()["nu_p"] == 0.6
+    assert build_simulation(course, p, "hacs3", {"nu_p": 0.5}).loop.sensitivities()["nu_p"] == 0.5
+
+
+@pytest.mark.parametrize("name", ["novice-abi", "novice-mwcu", "experienced"])
+def test_shipped_cohorts_inside_the_published_ranges(name):
+    cohort = load_cohort(ROOT / "cohorts" / f"{name}.yaml")
+    if name.startswith("novice"):
+        assert len(cohort.individuals) == 6
+        assert sorted(i.sex for i in cohort.individuals) == ["female"] * 3 + ["male"] * 3
+        for ind in cohort.individuals:
+            assert 50 <= ind.mass_kg <= 79 and 1.60 <= ind.height_m <= 1.78
+            assert ind.experience == "novice"
+    for ind in cohort.individuals:
+        prof = ind.profile()
+        assert prof.mass_kg == ind.mass_kg and prof.max_torque_nm == ind.torso_strength_nm
+        assert prof.lean_rom_rad == pytest.approx(ind.torso_rom_deg * 3.141592653589793 / 180)
+
+
+def test_cohort_loader_one_line_errors(tmp_path):
+    good = (ROOT / "cohorts" / "experienced.yaml").read_text()
+    cases = [
+        (good.replace("mass_kg: 63", "mass_kg: 300"), r"individuals\[1\]\.mass_kg: .*less than or equal to 200 \(line \d+\)"),
+        (good.replace("sex: male, age_y: 47", "sex: mal, age_y: 47"), r"individuals\[1\]\.sex: must be 'female' or 'male'"),
+        (good.replace("seed: 2}", "seed: 2, rom: 3}"), r"individuals\[1\]\.rom: unknown key"),
+        (good.replace("pilot-mwcu", "pilot-ab"), r"individuals\[1\]\.id: duplicate id"),
+        ("name: x\nindividuals: []\n", r"individuals: .*at least 1"),
+    ]
+    for text, pattern in cases:
+        f = tmp_path / "c.yaml"
+        f.write_text(text)
+        with pytest.raises(ConfigError, match=pattern) as info:
+            load_cohort(f)
+        assert "\n" not in str(info.value) and str(info.value).startswith(str(f))
