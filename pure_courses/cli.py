@@ -127,12 +127,71 @@ def _run_schema(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+# --- tune -------------------------------------------------------------------------------------
+
+_TUNE_EPILOG = """\
+examples:
+  pure-courses tune mwcu-novice                        HACS3, default courses, 20 candidates
+  pure-courses tune ab-novice --courses braking slalom --trials 2 --budget 30 --jobs 2
+  pure-courses tune my-rider.yaml --out tuned/me.yaml  again later: continues the same study
+
+Writes the profile with human.tuned.SCHEME (run/batch/practice use it), the optuna study
+(SQLite, OUT with .db: resumable) and a plot of the search (OUT with .png).
+"""
+
+
+def _add_tune(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "tune",
+        help="tune a scheme's sensitivities for one rider (optuna TPE over scored runs)",
+        description="Search a scheme's sensitivities for one rider, as the study's training\n"
+        "session does: optuna's TPE sampler (seeded) maximises the mean score over the\n"
+        "courses, a few seeds each; the profile's own values are the first candidate.",
+        epilog=_TUNE_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("rider", metavar="RIDER", help="rider profile name or file")
+    p.add_argument("--scheme", default="hacs3", help="scheme to tune (default: hacs3)")
+    p.add_argument(
+        "--courses",
+        nargs="*",
+        metavar="COURSE",
+        help="courses scored per candidate (default: braking turn-left-0.9 slalom projected-sweep)",
+    )
+    p.add_argument("--trials", type=int, default=2, help="seeds per course (default: 2)")
+    p.add_argument("--budget", type=int, default=20, help="candidates in total (default: 20)")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (default: 1)")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (default: 0)")
+    p.add_argument("--out", metavar="FILE", help="tuned profile (default: tuned/RIDER-SCHEME.yaml)")
+    p.set_defaults(func=_run_tune)
+
+
+def _run_tune(args: argparse.Namespace) -> int:
+    from pure_courses.tune import DEFAULT_COURSES, tune
+
+    courses = DEFAULT_COURSES if args.courses is None else tuple(args.courses)
+
+    def progress(n: int, score: float, best: float) -> None:
+        print(f"  candidate {n}/{args.budget}: score {score:5.1f}  best {best:5.1f}", file=sys.stderr)
+
+    r = tune(
+        args.rider, args.scheme, courses, args.trials, args.budget, args.jobs, args.out,
+        args.seed, progress,
+    )
+    sens = ", ".join(f"{k} {v:.3f}" for k, v in r.best.items())
+    print(f"tuned {r.profile.name} for {args.scheme}: {sens}")
+    print(f"mean score {r.best_score:.1f} (profile defaults {r.default_score:.1f}), {r.trials} candidates")
+    print(f"profile: {r.out}  study: {r.storage}  plot: {r.plot}")
+    return EXIT_OK
+
+
 # --- entry point ------------------------------------------------------------------------------
 
 _SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
     _add_validate,
     _add_list,
     _add_schema,
+    _add_tune,
 )
 
 _PLUGINS: tuple[str, ...] = (

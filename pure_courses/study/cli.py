@@ -93,7 +93,66 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--no-plot", action="store_true", help="skip sweep.png")
     p.add_argument("--quiet", action="store_true", help="print only the summary")
     p.set_defaults(func=run_braking)
+    _add_human_braking(sub)
     return p
+
+
+_HUMAN_EPILOG = """\
+examples:
+  pure-courses study human-braking --cohort cohorts/novice-abi.yaml cohorts/novice-mwcu.yaml \\
+      --jobs 2 --out out/novices
+  pure-courses study human-braking --cohort cohorts/experienced.yaml --tune --out out/pilots
+
+Writes DIR/trials.csv (one row per trial), DIR/table.md (per group mean +- sd of braking
+effort J, torso ROM, max interaction moment, braking distance and time) and
+DIR/human-braking.png (one panel per metric, the individuals' points).
+"""
+
+
+def _add_human_braking(sub: argparse._SubParsersAction) -> None:
+    h = sub.add_parser(
+        "human-braking",
+        help="a cohort rides the braking protocol (scripted human riders)",
+        description="Each individual of the cohort files rides the braking test TRIALS times\n"
+        "(optionally after tuning the scheme's sensitivities for them, as the study's\n"
+        "training session did); per-group mean +- sd of the braking metrics.",
+        epilog=_HUMAN_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    h.add_argument("--cohort", nargs="+", required=True, metavar="FILE", help="cohort files")
+    h.add_argument("--trials", type=int, default=3, help="braking trials each (default: 3)")
+    h.add_argument("--scheme", default="hacs3", help="scheme (default: hacs3)")
+    h.add_argument("--tune", action="store_true", help="tune each individual's sensitivities first")
+    h.add_argument("--tune-budget", type=int, default=8, help="candidates per tuning (default: 8)")
+    h.add_argument("--jobs", type=int, default=1, help="worker processes (default: 1)")
+    h.add_argument("--out", required=True, metavar="DIR", help="output directory (created)")
+    h.set_defaults(func=run_human_braking_cli)
+
+
+def run_human_braking_cli(args: argparse.Namespace) -> int:
+    """Handler of ``study human-braking``."""
+    from pure_courses.control.schemes import SchemeError, run_sensitivities
+    from pure_courses.study.human_braking import run_human_braking
+
+    for name, value in (("--trials", args.trials), ("--jobs", args.jobs), ("--tune-budget", args.tune_budget)):
+        if value < 1:
+            raise StudyError(f"{name}: expected a whole number >= 1, got {value}")
+    try:
+        run_sensitivities(args.scheme)
+    except SchemeError as err:
+        raise StudyError(f"--scheme: {err}") from None
+
+    def progress(i: int, n: int, rows: list) -> None:
+        ok = sum(bool(r["completed"]) for r in rows)
+        print(f"  {i}/{n} {rows[0]['id']}: {ok}/{len(rows)} trials completed", file=sys.stderr)
+
+    res = run_human_braking(
+        args.cohort, args.out, args.trials, args.scheme, args.tune, args.tune_budget, args.jobs,
+        progress,
+    )
+    print(res.table.read_text())
+    print(f"trials: {res.csv}  table: {res.table}  figure: {res.figure}")
+    return 0
 
 
 def _print_help(parser: argparse.ArgumentParser) -> int:
