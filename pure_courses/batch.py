@@ -78,6 +78,8 @@ COLUMNS = (
     "infractions",
     *INFRACTION_COLUMNS,
     *(m for m in METRIC_UNITS if m != "time_s"),
+    "group",  # the rider's group and experience (a cohort's individuals: batch --cohort)
+    "experience",
 )
 _SPEC_KEYS = ("courses", "riders", "schemes", "seeds", "policy")
 
@@ -326,6 +328,10 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
             row["error"] += " | " + " ".join(traceback.format_exc().split()[-12:])[:300]
         return row
     sens = card.run.get("sensitivities", {})
+    from pure_courses.rider import load_profile
+
+    rider = load_profile(run.rider)
+    row.update(group=rider.group, experience=rider.experience)
     row.update(
         status="ok",
         completed=card.completed,
@@ -396,7 +402,7 @@ class ResultsStore:
 def _column(name: str, values: list[str]):
     import pyarrow as pa
 
-    if name in ("key", "course", "rider", "scheme", "status", "error", "reason"):
+    if name in ("key", "course", "rider", "scheme", "status", "error", "reason", "group", "experience"):
         return pa.array([str(v) for v in values], pa.string())
     if name == "completed":
         return pa.array([None if v in ("", None) else str(v) == "True" for v in values], pa.bool_())

@@ -168,6 +168,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument(
         "--address", help="Ray cluster address to join (default: start a local one on 127.0.0.1)"
     )
+    b.add_argument(
+        "--cohort",
+        nargs="+",
+        metavar="FILE",
+        help="ride every individual of these cohort files (instead of --riders); the summary "
+        "adds completion and infractions per group",
+    )
     add_rerun_argument(b, directory=True)
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
     b.set_defaults(func=_batch)
@@ -297,6 +304,12 @@ def _batch(args: argparse.Namespace) -> int:
     if args.resume and not args.out:
         raise PureCoursesError("--resume needs --out DIR (the batch to continue)")
     out = Path(args.out or f"results/batch-{time.strftime('%Y%m%d-%H%M%S')}")
+    if args.cohort:
+        from dataclasses import replace
+
+        from pure_courses.cohort import write_profiles
+
+        spec = replace(spec, riders=write_profiles(args.cohort, out / "cohort"))
     console = Console(stderr=True)
     total = len(expand(spec))
     jobs = args.jobs or os.cpu_count() or 1
@@ -337,6 +350,13 @@ def _batch(args: argparse.Namespace) -> int:
     stdout.print(table)
     with (out / "summary.txt").open("w") as fh:
         Console(file=fh, width=120).print(table)
+    if args.cohort:
+        from pure_courses.cohort import group_table
+
+        groups = group_table(outcome.rows)
+        stdout.print(groups)
+        with (out / "summary.txt").open("a") as fh:
+            Console(file=fh, width=120).print(groups)
     png = plot_scores(outcome.rows, out / "scores.png")
     rate = 60.0 * outcome.ran / outcome.wall_s if outcome.wall_s > 0 else 0.0
     console.print(

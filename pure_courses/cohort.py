@@ -31,7 +31,15 @@ from pure_courses.errors import ConfigError, read_text
 from pure_courses.rider.human import age_reaction_s, derive_braking
 from pure_courses.rider.profile import RiderProfile, load_profile, parse_profile
 
-__all__ = ["Cohort", "Individual", "load_cohort", "load_cohorts"]
+__all__ = [
+    "Cohort",
+    "Individual",
+    "group_summary",
+    "group_table",
+    "load_cohort",
+    "load_cohorts",
+    "write_profiles",
+]
 
 TEMPLATES = {
     ("able_bodied", "novice"): "ab-novice",
@@ -182,3 +190,57 @@ def load_cohorts(paths: list[str]) -> list[Cohort]:
     return cohorts
 
 
+
+
+def write_profiles(paths: list[str], directory: str | Path) -> tuple[str, ...]:
+    """Write each individual's profile to ``directory/<id>.yaml`` (what batch runs read)."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    out = []
+    for cohort in load_cohorts(paths):
+        for ind in cohort.individuals:
+            path = directory / f"{ind.id}.yaml"
+            path.write_text(yaml.safe_dump(ind.profile().to_dict(), sort_keys=False))
+            out.append(str(path))
+    return tuple(out)
+
+
+def group_summary(rows: list[dict]) -> list[dict]:
+    """Per group and experience: runs, completion rate, mean infractions, mean score."""
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in rows:
+        if r.get("status") == "ok":
+            groups.setdefault((r["group"], r["experience"]), []).append(r)
+    out = []
+    for (group, experience), rs in sorted(groups.items()):
+        done = [str(r["completed"]) == "True" for r in rs]
+        out.append(
+            {
+                "group": group,
+                "experience": experience,
+                "runs": len(rs),
+                "completion_rate": sum(done) / len(rs),
+                "mean_infractions": sum(float(r["infractions"]) for r in rs) / len(rs),
+                "mean_score": sum(float(r["score"]) for r in rs) / len(rs),
+            }
+        )
+    return out
+
+
+def group_table(rows: list[dict]):
+    """The per-group summary as a rich table."""
+    from rich.table import Table
+
+    table = Table(title="per group")
+    for col in ("group", "experience", "runs", "completed", "infractions", "score"):
+        table.add_column(col, justify="left" if col in ("group", "experience") else "right")
+    for s in group_summary(rows):
+        table.add_row(
+            s["group"],
+            s["experience"],
+            str(s["runs"]),
+            f"{100 * s['completion_rate']:.0f} %",
+            f"{s['mean_infractions']:.2f}",
+            f"{s['mean_score']:.1f}",
+        )
+    return table
