@@ -13,7 +13,7 @@ from pure_courses.tune import mean_score, tune
 def _poorly_set_rider(tmp_path):
     d = load_profile("mwcu-novice").to_dict()
     d["name"] = "mwcu-untuned"
-    d["sensitivities"].update(nu_p=0.1, nu_i=0.0, nu_z=0.3)  # far from what suits this rider
+    d["sensitivities"].update(nu_p=0.6, nu_i=0.9, nu_z=0.05)  # integral too high, spin too low
     path = tmp_path / "mwcu-untuned.yaml"
     path.write_text(yaml.safe_dump(d, sort_keys=False))
     return path
@@ -23,16 +23,16 @@ def _poorly_set_rider(tmp_path):
 def test_tune_improves_the_mean_score_on_courses_it_did_not_tune_on(tmp_path):
     rider = _poorly_set_rider(tmp_path)
     out = tmp_path / "t" / "tuned.yaml"
-    r = tune(str(rider), "hacs3", ("braking", "turn-left-0.9"), trials=1, budget=10, out=out)
+    r = tune(str(rider), "hacs3", ("braking", "turn-left-0.6"), trials=1, budget=10, out=out)
     assert r.best_score >= r.default_score
-    held_out = ("turn-right-0.9", "slalom", "hallway-forward")
+    held_out = ("turn-right-0.6", "indoor", "slalom")
     before = mean_score(load_profile(str(rider)), "hacs3", None, held_out, 2)
     tuned = load_profile(str(out))  # a run of the written profile uses human.tuned.hacs3
     after = mean_score(tuned, "hacs3", None, held_out, 2)
     assert after > before + 1.0, (before, after)
     assert out.with_suffix(".png").stat().st_size > 10_000
     # resumable: the same output continues the study up to the new budget
-    again = tune(str(rider), "hacs3", ("braking", "turn-left-0.9"), trials=1, budget=12, out=out)
+    again = tune(str(rider), "hacs3", ("braking", "turn-left-0.6"), trials=1, budget=12, out=out)
     assert again.trials == 12 and again.best_score >= r.best_score
 
 
