@@ -35,8 +35,10 @@ def main() -> None:
             subprocess.run(cmd, check=True, capture_output=True)
             times.append(time.perf_counter() - t0)
     label = "study human-braking, 2 novice cohorts, --jobs 2" + (" --tune" if args.tune else "")
-    print(f"| command | repeats | median s | min s | max s |\n|---|---|---|---|---|")
-    print(f"| {label} | {len(times)} | {statistics.median(times):.1f} | {min(times):.1f} | {max(times):.1f} |")
+    print("| command | repeats | median s | min s | max s |\n|---|---|---|---|---|")
+    print(
+        f"| {label} | {len(times)} | {statistics.median(times):.1f} | {min(times):.1f} | {max(times):.1f} |"
+    )
 
 
 if __name__ == "__main__":

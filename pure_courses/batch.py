@@ -402,7 +402,9 @@ class ResultsStore:
 def _column(name: str, values: list[str]):
     import pyarrow as pa
 
-    if name in ("key", "course", "rider", "scheme", "status", "error", "reason", "group", "experience"):
+    if name in ("key", "course", "rider", "scheme", "status", "error", "reason"):
+        return pa.array([str(v) for v in values], pa.string())
+    if name in ("group", "experience"):  # batch --cohort
         return pa.array([str(v) for v in values], pa.string())
     if name == "completed":
         return pa.array([None if v in ("", None) else str(v) == "True" for v in values], pa.bool_())

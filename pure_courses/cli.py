@@ -172,15 +172,26 @@ def _run_tune(args: argparse.Namespace) -> int:
     courses = DEFAULT_COURSES if args.courses is None else tuple(args.courses)
 
     def progress(n: int, score: float, best: float) -> None:
-        print(f"  candidate {n}/{args.budget}: score {score:5.1f}  best {best:5.1f}", file=sys.stderr)
+        print(
+            f"  candidate {n}/{args.budget}: score {score:5.1f}  best {best:5.1f}", file=sys.stderr
+        )
 
     r = tune(
-        args.rider, args.scheme, courses, args.trials, args.budget, args.jobs, args.out,
-        args.seed, progress,
+        args.rider,
+        args.scheme,
+        courses,
+        args.trials,
+        args.budget,
+        args.jobs,
+        args.out,
+        args.seed,
+        progress,
     )
     sens = ", ".join(f"{k} {v:.3f}" for k, v in r.best.items())
     print(f"tuned {r.profile.name} for {args.scheme}: {sens}")
-    print(f"mean score {r.best_score:.1f} (profile defaults {r.default_score:.1f}), {r.trials} candidates")
+    print(
+        f"mean score {r.best_score:.1f} (profile defaults {r.default_score:.1f}), {r.trials} candidates"
+    )
     print(f"profile: {r.out}  study: {r.storage}  plot: {r.plot}")
     return EXIT_OK
 

@@ -170,7 +170,11 @@ def load_cohort(path: str | Path) -> Cohort:
         elif e["type"] == "literal_error":
             msg = msg.replace("Input should be", "must be")
         elif e["type"] == "extra_forbidden":
-            fields = ", ".join(Individual.model_fields if "individuals" in loc else ("name", "description", "individuals"))
+            fields = ", ".join(
+                Individual.model_fields
+                if "individuals" in loc
+                else ("name", "description", "individuals")
+            )
             msg = f"unknown key; valid keys: {fields}"
         line = _line_of(root, loc)
         suffix = f" (line {line})" if line else ""
@@ -188,8 +192,6 @@ def load_cohorts(paths: list[str]) -> list[Cohort]:
                 raise ConfigError(c.source, "individuals.id", f"{ind.id!r} also in {seen[ind.id]}")
             seen[ind.id] = c.source
     return cohorts
-
-
 
 
 def write_profiles(paths: list[str], directory: str | Path) -> tuple[str, ...]:

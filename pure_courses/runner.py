@@ -101,7 +101,10 @@ def build_simulation(
     ``pure-courses tune``) apply unless ``sensitivities`` gives others."""
     if profile.human is not None:
         tuned = profile.human.tuned_for(str(scheme))
-        sensitivities = {**tuned, **{k: v for k, v in (sensitivities or {}).items() if v is not None}}
+        sensitivities = {
+            **tuned,
+            **{k: v for k, v in (sensitivities or {}).items() if v is not None},
+        }
     pol = make_policy(policy, **(policy_options or {}))
     return Simulation(course, profile, pol, scheme, sensitivities, seed=seed, config=config)
 

@@ -48,11 +48,11 @@ __all__ = [
     "HumanBraking",
     "HumanSection",
     "age_reaction_s",
-    "human_brake_lean",
-    "start_human_braking",
     "braking_for_profile",
     "derive_braking",
+    "human_brake_lean",
     "parse_human_section",
+    "start_human_braking",
 ]
 
 NOMINAL_LEAN_FORWARD_RAD = math.radians(22.0)  # the tuning rider's forward range (gain scale)
@@ -241,7 +241,9 @@ def parse_human_section(data: Any, source: str, path: str = "human") -> HumanSec
     for scheme, sens in raw.items():
         where = f"{path}.tuned.{scheme}"
         if not isinstance(sens, Mapping):
-            raise ConfigError(source, where, "expected a mapping of sensitivities, e.g. {nu_p: 0.5}")
+            raise ConfigError(
+                source, where, "expected a mapping of sensitivities, e.g. {nu_p: 0.5}"
+            )
         items = []
         for k, v in sens.items():
             if k not in TUNABLE:
@@ -290,7 +292,9 @@ class BrakingRider:
 
     names = ("green", "react", "brake", "abort", "stopped")
 
-    def __init__(self, params: HumanBraking, profile: Any, rng: random.Random, threshold_mps: float):
+    def __init__(
+        self, params: HumanBraking, profile: Any, rng: random.Random, threshold_mps: float
+    ):
         self.params = params
         self.threshold = threshold_mps
         lo, hi = profile.sagittal_range_rad
@@ -362,7 +366,13 @@ def field_names() -> tuple[str, ...]:
 # --------------------------------------------------------------------------------------------
 # The scripted policy's two hooks (kept here so scripted.py changes by two calls)
 
-_PHASE = {"green": "ride", "react": "ride", "brake": "brake", "abort": "abort", "stopped": "stopped"}
+_PHASE = {
+    "green": "ride",
+    "react": "ride",
+    "brake": "brake",
+    "abort": "abort",
+    "stopped": "stopped",
+}
 
 
 def start_human_braking(profile: Any, rng: random.Random, threshold_mps: float) -> BrakingRider:

@@ -134,7 +134,11 @@ def run_human_braking_cli(args: argparse.Namespace) -> int:
     from pure_courses.control.schemes import SchemeError, run_sensitivities
     from pure_courses.study.human_braking import run_human_braking
 
-    for name, value in (("--trials", args.trials), ("--jobs", args.jobs), ("--tune-budget", args.tune_budget)):
+    for name, value in (
+        ("--trials", args.trials),
+        ("--jobs", args.jobs),
+        ("--tune-budget", args.tune_budget),
+    ):
         if value < 1:
             raise StudyError(f"{name}: expected a whole number >= 1, got {value}")
     try:
@@ -147,7 +151,13 @@ def run_human_braking_cli(args: argparse.Namespace) -> int:
         print(f"  {i}/{n} {rows[0]['id']}: {ok}/{len(rows)} trials completed", file=sys.stderr)
 
     res = run_human_braking(
-        args.cohort, args.out, args.trials, args.scheme, args.tune, args.tune_budget, args.jobs,
+        args.cohort,
+        args.out,
+        args.trials,
+        args.scheme,
+        args.tune,
+        args.tune_budget,
+        args.jobs,
         progress,
     )
     print(res.table.read_text())

@@ -54,7 +54,16 @@ def _individual(task: tuple) -> list[dict]:
 
         src = Path(tune_dir) / f"{ind.id}.yaml"
         src.write_text(yaml.safe_dump(profile.to_dict(), sort_keys=False))
-        profile = tune(str(src), scheme, TUNE_COURSES, 1, budget, 1, src.with_name(f"{ind.id}-tuned.yaml"), ind.seed).profile
+        profile = tune(
+            str(src),
+            scheme,
+            TUNE_COURSES,
+            1,
+            budget,
+            1,
+            src.with_name(f"{ind.id}-tuned.yaml"),
+            ind.seed,
+        ).profile
     course = resolve_course("braking")
     rows = []
     for k in range(trials):
@@ -64,8 +73,16 @@ def _individual(task: tuple) -> list[dict]:
         sim.add_observer(keeper)
         sim.run()
         card = keeper.card
-        row = dict(cohort=cohort, id=ind.id, group=ind.group, experience=ind.experience,
-                   sex=ind.sex, trial=k + 1, seed=seed, completed=card.completed)
+        row = dict(
+            cohort=cohort,
+            id=ind.id,
+            group=ind.group,
+            experience=ind.experience,
+            sex=ind.sex,
+            trial=k + 1,
+            seed=seed,
+            completed=card.completed,
+        )
         row.update({m: card.metrics.get(m) for m in METRICS})
         rows.append(row)
     return rows
@@ -89,7 +106,11 @@ def run_human_braking(
     if tune_first:
         tune_dir = out / "tuned"
         tune_dir.mkdir(exist_ok=True)
-    tasks = [(c.name, ind, scheme, trials, tune_dir, tune_budget) for c in cohorts for ind in c.individuals]
+    tasks = [
+        (c.name, ind, scheme, trials, tune_dir, tune_budget)
+        for c in cohorts
+        for ind in c.individuals
+    ]
     rows: list[dict] = []
     if jobs > 1:
         with mp.get_context("fork").Pool(jobs) as pool:
@@ -177,11 +198,16 @@ def _figure(per_ind, path: Path, scheme: str) -> Path:
             jitter = [x + 0.08 * (k - (len(vals) - 1) / 2) for k in range(len(vals))]
             ax.plot(jitter, vals, "o", color=f"C{x}", alpha=0.7, ms=5)
             sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
-            ax.errorbar([x + 0.35], [statistics.mean(vals)], yerr=[sd], fmt="s", color="k", capsize=4)
+            ax.errorbar(
+                [x + 0.35], [statistics.mean(vals)], yerr=[sd], fmt="s", color="k", capsize=4
+            )
         ax.set_xticks(range(len(groups)), groups, rotation=20, fontsize=8)
         ax.set_title(label, fontsize=9)
         ax.set_xlim(-0.5, len(groups) - 0.2)
-    fig.suptitle(f"Human braking study ({scheme.upper()}): individuals (dots), mean ± sd (black)", fontsize=10)
+    fig.suptitle(
+        f"Human braking study ({scheme.upper()}): individuals (dots), mean ± sd (black)",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

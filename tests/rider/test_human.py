@@ -65,7 +65,9 @@ def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
 
 
 def test_able_bodied_pilot_effort_hacs1_lowest_hacs3_second_hacs2_above(pilots):
-    effort = {s: _mean(_trials(pilots["ab"], s), "braking_effort") for s in ("hacs1", "hacs2", "hacs3")}
+    effort = {
+        s: _mean(_trials(pilots["ab"], s), "braking_effort") for s in ("hacs1", "hacs2", "hacs3")
+    }
     assert effort["hacs1"] < effort["hacs3"] < effort["hacs2"], effort
 
 
@@ -146,8 +148,14 @@ def test_shipped_cohorts_inside_the_published_ranges(name):
 def test_cohort_loader_one_line_errors(tmp_path):
     good = (ROOT / "cohorts" / "experienced.yaml").read_text()
     cases = [
-        (good.replace("mass_kg: 63", "mass_kg: 300"), r"individuals\[1\]\.mass_kg: .*less than or equal to 200 \(line \d+\)"),
-        (good.replace("sex: male, age_y: 47", "sex: mal, age_y: 47"), r"individuals\[1\]\.sex: must be 'female' or 'male'"),
+        (
+            good.replace("mass_kg: 63", "mass_kg: 300"),
+            r"individuals\[1\]\.mass_kg: .*less than or equal to 200 \(line \d+\)",
+        ),
+        (
+            good.replace("sex: male, age_y: 47", "sex: mal, age_y: 47"),
+            r"individuals\[1\]\.sex: must be 'female' or 'male'",
+        ),
         (good.replace("seed: 2}", "seed: 2, rom: 3}"), r"individuals\[1\]\.rom: unknown key"),
         (good.replace("pilot-mwcu", "pilot-ab"), r"individuals\[1\]\.id: duplicate id"),
         ("name: x\nindividuals: []\n", r"individuals: .*at least 1"),
