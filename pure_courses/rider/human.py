@@ -57,6 +57,7 @@ __all__ = [
 
 NOMINAL_LEAN_FORWARD_RAD = math.radians(22.0)  # the tuning rider's forward range (gain scale)
 TUNABLE = ("nu", "nu_p", "nu_i", "nu_z")
+ACCEL_FILTER_S = 0.2  # [s] time constant of the acceleration the rider feels
 
 
 @dataclass(frozen=True)
@@ -72,18 +73,22 @@ class HumanBraking:
         Trial-to-trial standard deviation of that reaction time [s] (drawn from the run's seed).
     min_reaction_s : float
         Floor of a drawn reaction time [s] (no anticipation of the light).
+    accel_mps2 : float
+        Self-selected acceleration [m/s²]: while green the rider leans further (at
+        ``accel_build_per_s``) only as long as the acceleration it feels (speed change,
+        low-passed over :data:`ACCEL_FILTER_S`) is below this; a scheme that answers briskly
+        is ridden with less lean.
     accel_lean_fraction : float
-        Forward lean the rider takes while green, as a share of the forward range
-        (self-selected acceleration), until the speed reaches ``accel_ease_at`` times the
-        threshold; then the scripted speed loop rides on toward its braking-test speed, which
-        with the reaction time and the device's lag sets the overshoot past the threshold [1].
+        Forward lean the rider starts from while green, as a share of the forward range [1].
     accel_ease_at : float
-        Share of the threshold speed at which the rider eases off the firm lean [1].
+        Share of the threshold speed at which the rider eases off the firm lean onto the
+        scripted speed loop (which rides toward 1.15 x the threshold); with the reaction time
+        and the device's lag this sets the overshoot past the threshold [1].
     accel_build_per_s : float
-        While the light stays green the rider leans further, by this share of the forward
-        range per second, up to the whole range: on the firm lean from the start, and on what
-        the speed loop asks after ``accel_patience_s`` (so a scheme that answers slowly still
-        gets over the threshold) [1/s].
+        How fast the rider leans further while it does not feel ``accel_mps2``, as a share of
+        the forward range per second (up to the whole range); after ``accel_patience_s`` of
+        green the same is added to what the speed loop asks (so a scheme that answers slowly
+        still gets over the threshold) [1/s].
     accel_patience_s : float
         Green time after which the rider adds to the speed loop's lean [s].
     accel_lean_rate_fraction : float
@@ -97,6 +102,9 @@ class HumanBraking:
         forward range (scaled with the rider's range like the scripted speed loop) [rad/(m/s)].
     brake_lean_rate_fraction : float
         Share of the maximum lean rate the brake lean moves at; sets the hip torque used [1].
+    lane_decel_mps2 : float
+        Deceleration the rider counts on when judging the lane left [m/s²]: once the speed
+        would need more to stop before the route's end, it brakes as hard as the body allows.
     stop_speed_mps : float
         Below this speed the rider counts itself stopped and sits upright [m/s].
     """
@@ -104,15 +112,17 @@ class HumanBraking:
     light_reaction_s: float = 0.24
     light_reaction_sd_s: float = 0.04
     min_reaction_s: float = 0.12
-    accel_lean_fraction: float = 0.75
-    accel_ease_at: float = 0.95
+    accel_mps2: float = 0.4
+    accel_lean_fraction: float = 0.5
+    accel_ease_at: float = 0.85
     accel_patience_s: float = 3.0
-    accel_build_per_s: float = 0.1
+    accel_build_per_s: float = 0.3
     accel_lean_rate_fraction: float = 0.5
     brake_decel_mps2: float = 1.5
     brake_effort: float = 0.8
     brake_gain_rad_per_mps: float = 0.6
     brake_lean_rate_fraction: float = 0.7
+    lane_decel_mps2: float = 1.5
     stop_speed_mps: float = 0.05
 
 
@@ -121,6 +131,7 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
     "light_reaction_s": ("s", 0.0, 2.0),
     "light_reaction_sd_s": ("s", 0.0, 0.5),
     "min_reaction_s": ("s", 0.0, 1.0),
+    "accel_mps2": ("m/s^2", 0.05, 5.0),
     "accel_lean_fraction": ("1", 0.05, 1.0),
     "accel_ease_at": ("1", 0.0, 1.5),
     "accel_patience_s": ("s", 0.0, 30.0),
@@ -130,6 +141,7 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
     "brake_effort": ("1", 0.05, 1.0),
     "brake_gain_rad_per_mps": ("rad/(m/s)", 0.0, 5.0),
     "brake_lean_rate_fraction": ("1", 0.05, 1.0),
+    "lane_decel_mps2": ("m/s^2", 0.05, 5.0),
     "stop_speed_mps": ("m/s", 0.005, 0.5),
 }
 
@@ -138,7 +150,8 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
 NOVICE_RULES: dict[str, float] = {
     "light_reaction_s": 1.25,  # unpractised stimulus-response mapping
     "light_reaction_sd_s": 1.5,  # less consistent from trial to trial
-    "accel_lean_fraction": 0.8,  # more cautious acceleration
+    "accel_mps2": 0.8,  # a more cautious acceleration
+    "accel_lean_fraction": 0.8,
     "accel_lean_rate_fraction": 0.8,
     "brake_decel_mps2": 0.8,  # a gentler stop aimed at
     "brake_effort": 0.85,  # less of the range dared
@@ -299,6 +312,8 @@ class BrakingRider:
         self.threshold = threshold_mps
         lo, hi = profile.sagittal_range_rad
         self.lean_back_max = -params.brake_effort * (-lo)
+        self.lean_back_body = lo
+        self.rate_body = profile.torso.max_lean_rate_rad_s
         self.lean_accel = params.accel_lean_fraction * hi
         self.lean_fwd_max = hi
         rate = profile.torso.max_lean_rate_rad_s
@@ -310,6 +325,9 @@ class BrakingRider:
         self.state = "green"
         self.lean = 0.0  # the rider's own lean target, rate limited
         self.t_go: float | None = None
+        self.t_last: float | None = None
+        self.v_last = 0.0
+        self.accel_f = 0.0  # [m/s²] the acceleration the rider feels (low-pass)
         self.extra = 0.0  # [share of the forward range] added to the firm lean while green
         self.late = 0.0  # ... and to the speed loop's lean after accel_patience_s
         self.t_red: float | None = None
@@ -323,14 +341,27 @@ class BrakingRider:
         return self.lean
 
     def lean_f(
-        self, t: float, speed: float, red: bool, room: bool, cruise_lean: float, dt: float
+        self,
+        t: float,
+        speed: float,
+        red: bool,
+        room: bool,
+        lane_m: float,
+        cruise_lean: float,
+        dt: float,
     ) -> float:
-        """Desired sagittal lean [rad] at time ``t`` [s] and ``speed`` [m/s]; ``room``: the lane
-        still leaves room to stop; ``cruise_lean`` [rad]: what the policy's speed loop asks for.
-        Returns NaN once stopped (the caller's speed loop then holds still)."""
+        """Desired sagittal lean [rad] at time ``t`` [s] and ``speed`` [m/s].
+
+        ``room``: the lane still leaves room to stop; ``lane_m`` [m]: what is left of it;
+        ``cruise_lean`` [rad]: what the policy's speed loop asks for. Returns NaN once stopped
+        (the caller's speed loop then holds still)."""
         p = self.params
         if self.state == "stopped":
             return math.nan
+        if self.t_last is not None and t > self.t_last:  # felt acceleration, filtered
+            a = (speed - self.v_last) / (t - self.t_last)
+            self.accel_f += (a - self.accel_f) * min(1.0, (t - self.t_last) / ACCEL_FILTER_S)
+        self.t_last, self.v_last = t, speed
         if self.state == "green":
             if red:
                 self.state, self.t_red = "react", t
@@ -341,10 +372,11 @@ class BrakingRider:
         if self.state in ("green", "react"):
             if self.t_go is None:
                 self.t_go = t
-            # The longer the light stays green, the further the rider leans (up to the range).
             if self.state == "green":
-                self.extra = p.accel_build_per_s * (t - self.t_go)
-                self.late = p.accel_build_per_s * max(0.0, t - self.t_go - p.accel_patience_s)
+                if self.accel_f < p.accel_mps2:  # not yet going as briskly as the rider likes
+                    self.extra += p.accel_build_per_s * dt
+                if t - self.t_go > p.accel_patience_s:  # a scheme that answers slowly
+                    self.late += p.accel_build_per_s * dt
             if speed < p.accel_ease_at * self.threshold:
                 firm = min(1.0, p.accel_lean_fraction + self.extra) * self.lean_fwd_max
                 return self._toward(max(cruise_lean, firm), self.accel_rate, dt)
@@ -353,6 +385,9 @@ class BrakingRider:
         if speed < p.stop_speed_mps:
             self.state = "stopped"
             return math.nan
+        if speed**2 > 2.0 * p.lane_decel_mps2 * max(lane_m, 0.0):
+            # The lane's end comes nearer than the aimed-at stop: as hard as the body allows.
+            return self._toward(self.lean_back_body, self.rate_body, dt)
         # Keep to the aimed-at deceleration: lean back by the speed in excess of the plan.
         v_plan = max(0.0, self.v_brake - p.brake_decel_mps2 * (t - self.t_brake))
         target = max(self.lean_back_max, min(0.0, -self.gain * (speed - v_plan)))
@@ -390,6 +425,6 @@ def human_brake_lean(policy: Any, p: Any, lean_f: float, dt: float) -> float:
     remaining = policy.route.length - policy.s
     room = remaining > p.speed**2 / (2.0 * g.abort_decel_mps2) + g.abort_margin_m
     human: BrakingRider = policy.human
-    lean = human.lean_f(p.t, p.speed, any(p.indicator_red), room, lean_f, dt)
+    lean = human.lean_f(p.t, p.speed, any(p.indicator_red), room, remaining, lean_f, dt)
     policy.phase = _PHASE[human.state]
     return lean_f if math.isnan(lean) else lean

@@ -64,21 +64,46 @@ def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     assert _mean(ab, "max_phri_nm") > _mean(mw, "max_phri_nm")
 
 
-def test_able_bodied_pilot_effort_hacs1_lowest_hacs3_second_hacs2_above(pilots):
-    effort = {
-        s: _mean(_trials(pilots["ab"], s), "braking_effort") for s in ("hacs1", "hacs2", "hacs3")
-    }
-    assert effort["hacs1"] < effort["hacs3"] < effort["hacs2"], effort
+SCHEMES = ("hics1", "hics2", "hacs1", "hacs2", "hacs3")
+
+
+@pytest.fixture(scope="module")
+def five(pilots):
+    return {k: {s: _trials(p, s) for s in SCHEMES} for k, p in pilots.items()}
+
+
+def test_both_pilots_complete_braking_with_all_five_schemes(five):
+    for cards in five.values():
+        assert all(c.completed for cs in cards.values() for c in cs)
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
-def test_both_pilots_complete_all_five_schemes_with_hacs1_lowest_rom_and_moment(pilots):
-    for profile in pilots.values():
-        cards = {s: _trials(profile, s) for s in ("hics1", "hics2", "hacs1", "hacs2", "hacs3")}
-        assert all(c.completed for cs in cards.values() for c in cs)
-        for key in ("braking_effort", "torso_rom_deg", "max_phri_nm"):
-            ranked = sorted(cards, key=lambda s: _mean(cards[s], key))
-            assert ranked[:2] == ["hacs1", "hacs3"], (key, ranked)
+def test_both_pilots_stop_inside_the_lane_with_all_five_schemes(five):
+    for cards in five.values():
+        assert all(not c.infractions for cs in cards.values() for c in cs)
+
+
+@pytest.mark.parametrize("who", ["ab", "mw"])
+def test_effort_hacs1_lowest_hacs3_second_hacs2_above_both(five, who):
+    effort = {s: _mean(five[who][s], "braking_effort") for s in SCHEMES}
+    ranked = sorted(effort, key=effort.get)
+    assert ranked[:2] == ["hacs1", "hacs3"], effort
+    assert effort["hacs2"] > max(effort["hacs1"], effort["hacs3"])
+
+
+@pytest.mark.parametrize("who", ["ab", "mw"])
+@pytest.mark.parametrize("key", ["torso_rom_deg", "max_phri_nm"])
+def test_rom_and_moment_hacs1_and_hacs3_below_hacs2(five, who, key):
+    m = {s: _mean(five[who][s], key) for s in SCHEMES}
+    assert max(m["hacs1"], m["hacs3"]) < m["hacs2"], m
+
+
+@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+def test_rom_and_moment_hacs1_lowest_of_all_five(five):
+    for cards in five.values():
+        for key in ("torso_rom_deg", "max_phri_nm"):
+            m = {s: _mean(cards[s], key) for s in SCHEMES}
+            assert min(m, key=m.get) == "hacs1", (key, m)
 
 
 def test_novice_values_follow_the_stated_rules_not_a_fit():

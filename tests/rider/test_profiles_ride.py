@@ -20,7 +20,10 @@ PROFILES = list_profiles()
 
 @pytest.fixture(scope="module")
 def braking():
-    return {name: ride("braking", make_policy("scripted"), name) for name in PROFILES}
+    # The idealised braking rider (the human model has its own tests: test_human.py).
+    return {
+        name: ride("braking", make_policy("scripted", braking="ideal"), name) for name in PROFILES
+    }
 
 
 def rom_used_deg(tr) -> float:

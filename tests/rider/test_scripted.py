@@ -111,8 +111,8 @@ def braking_metrics(tr) -> dict[str, float]:
     }
 
 
-def test_braking_test_exceeds_threshold_turns_red_and_stops(traces, record_property):
-    tr = traces["braking"]
+def test_braking_test_exceeds_threshold_turns_red_and_stops(record_property):
+    tr = ride("braking", make_policy("scripted", braking="ideal"))  # human model: test_human.py
     threshold = tr.course.indicators[0].threshold_mps
     assert tr["speed"].max() > threshold
     assert "indicator_red" in tr.kinds()
@@ -193,7 +193,7 @@ def test_fillet_in_the_extreme_narrow_hallway_keeps_its_7_cm():
 def test_braking_test_rider_stops_in_the_lane_when_the_light_never_turns_red():
     # The baseline law resists speed: the nominal rider cannot reach 1.4 m/s in the lane
     # (SPEC §5.1). It brakes anyway before the lane ends instead of riding off it.
-    policy = ScriptedPolicy()
+    policy = ScriptedPolicy(braking="ideal")
     tr = ride("braking", policy, scheme="baseline")
     assert "indicator_red" not in tr.kinds()
     assert tr.result.reason == "timeout"  # the run's own verdict: the test was not done
