@@ -1,8 +1,8 @@
 """Per-rider tuning of a scheme's sensitivities (issue 17): what the study's training session does.
 
 :func:`tune` searches the scheme's sensitivities (each in [0, 1]) for one rider with optuna's
-TPE sampler (seeded), maximising the mean score over scored runs: every listed course, a few
-seeds each. The study lives in SQLite next to the output (``<out stem>.db``), so a second call
+TPE sampler (seeded), maximising the mean score over scored runs (every listed course, a few
+seeds each), ties broken by the route's lateral error and the braking effort. The study lives in SQLite next to the output (``<out stem>.db``), so a second call
 with the same output continues it up to the new budget. The profile's own sensitivities are the
 first trial, so the result is never worse than the defaults on the tuning courses. It writes the
 profile with the best values under ``human.tuned.<scheme>`` (runs with that scheme use them) and a
@@ -28,21 +28,29 @@ __all__ = ["DEFAULT_COURSES", "TuneResult", "mean_score", "tune", "with_tuned"]
 
 DEFAULT_COURSES = ("braking", "turn-left-0.9", "slalom", "projected-sweep")
 SEED_BASE = 1000  # trial seeds are SEED_BASE + i: the same runs for every candidate
+# Ties of the score (it saturates at 100 on easy courses) are broken by how the ride went: the
+# objective is mean score - TIE_LATERAL_PER_M x route RMS lateral error [m] - TIE_EFFORT x
+# braking effort J, at most ~2 points (an infraction costs 5-20).
+TIE_LATERAL_PER_M = 10.0
+TIE_EFFORT = 1.0
 
 
 @dataclass
 class TuneResult:
     profile: RiderProfile
     best: dict[str, float]
-    best_score: float
-    default_score: float
+    best_score: float  # mean score of the best candidate
+    default_score: float  # ... and of the profile's own sensitivities
+    best_objective: float  # score minus the tie-break terms
+    default_objective: float
     trials: int
     out: Path
     plot: Path
     storage: Path
 
 
-def _score(args: tuple) -> float:
+def _run(args: tuple) -> tuple[float, float]:
+    """(score, tie-break penalty) of one run."""
     from pure_courses.runner import build_simulation, resolve_course
     from pure_courses.scoring import ScoreKeeper
 
@@ -51,7 +59,15 @@ def _score(args: tuple) -> float:
     keeper = ScoreKeeper.for_simulation(sim, {})
     sim.add_observer(keeper)
     sim.run()
-    return float(keeper.card.score)
+    card = keeper.card
+    lateral = card.metrics.get("route_rms_lateral_m") or 0.0
+    effort = card.metrics.get("braking_effort") or 0.0
+    return float(card.score), TIE_LATERAL_PER_M * lateral + TIE_EFFORT * effort
+
+
+def _runs(profile, scheme, sens, courses, trials, pool) -> list[tuple[float, float]]:
+    jobs = [(profile, scheme, sens, c, SEED_BASE + i) for c in courses for i in range(trials)]
+    return pool.map(_run, jobs) if pool is not None else [_run(j) for j in jobs]
 
 
 def mean_score(
@@ -63,9 +79,7 @@ def mean_score(
     pool=None,
 ) -> float:
     """Mean score of ``profile`` over ``courses`` x ``trials`` seeds (``sens`` overrides)."""
-    jobs = [(profile, scheme, sens, c, SEED_BASE + i) for c in courses for i in range(trials)]
-    scores = pool.map(_score, jobs) if pool is not None else [_score(j) for j in jobs]
-    return statistics.mean(scores)
+    return statistics.mean(s for s, _ in _runs(profile, scheme, sens, courses, trials, pool))
 
 
 def with_tuned(profile: RiderProfile, scheme: str, best: dict[str, float]) -> RiderProfile:
@@ -142,12 +156,15 @@ def tune(
 
     def objective(trial) -> float:
         sens = {k: trial.suggest_float(k, 0.0, 1.0) for k in names}
-        return mean_score(profile, scheme, sens, courses, trials, pool)
+        runs = _runs(profile, scheme, sens, courses, trials, pool)
+        score = statistics.mean(s for s, _ in runs)
+        trial.set_user_attr("score", score)
+        return score - statistics.mean(t for _, t in runs)
 
     def callback(st, trial) -> None:
         if on_trial is not None:
             n = len([t for t in st.trials if t.state == optuna.trial.TrialState.COMPLETE])
-            on_trial(n, trial.value, st.best_value)
+            on_trial(n, trial.user_attrs["score"], st.best_trial.user_attrs["score"])
 
     try:
         remaining = budget - len(done)
@@ -161,13 +178,16 @@ def tune(
     first = complete[0]
     best = {k: round(v, 4) for k, v in study.best_params.items()}
     tuned = with_tuned(profile, scheme, best)
-    _write_profile(tuned, out, scheme, courses, trials, len(complete), study.best_value)
+    best_score = study.best_trial.user_attrs["score"]
+    _write_profile(tuned, out, scheme, courses, trials, len(complete), best_score)
     plot = _plot(complete, names, out.with_suffix(".png"), profile.name, scheme)
     return TuneResult(
         profile=parse_profile(tuned.to_dict(), source=str(out)),
         best=best,
-        best_score=study.best_value,
-        default_score=first.value,
+        best_score=best_score,
+        default_score=first.user_attrs["score"],
+        best_objective=study.best_value,
+        default_objective=first.value,
         trials=len(complete),
         out=out,
         plot=plot,
@@ -190,16 +210,18 @@ def _plot(trials, names, path: Path, rider: str, scheme: str) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    values = [t.value for t in trials]
+    values = [t.user_attrs["score"] for t in trials]
+    objective = [t.value for t in trials]
     best = [max(values[: i + 1]) for i in range(len(values))]
     fig, axes = plt.subplots(1, 1 + len(names), figsize=(4 + 3 * len(names), 3.4))
     ax = axes[0]
     ax.plot(range(len(values)), values, "o", ms=4, color="0.5", label="candidate")
-    ax.plot(range(len(values)), best, "-", color="C3", label="best so far")
+    ax.plot(range(len(values)), best, "-", color="C3", label="best score so far")
+    ax.plot(range(len(values)), objective, ".", color="C2", ms=4, label="objective (tie-broken)")
     ax.plot([0], [values[0]], "s", color="C0", ms=7, label="profile defaults")
     ax.set(xlabel="candidate", ylabel="mean score", title=f"{rider} · {scheme}")
     ax.legend(fontsize=8, loc="lower right")
-    i_best = values.index(max(values))
+    i_best = objective.index(max(objective))
     for ax, name in zip(axes[1:], names, strict=True):
         xs = [t.params[name] for t in trials]
         ax.scatter(xs, values, c=range(len(values)), cmap="viridis", s=14)

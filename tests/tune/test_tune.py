@@ -24,7 +24,7 @@ def test_tune_improves_the_mean_score_on_courses_it_did_not_tune_on(tmp_path):
     rider = _poorly_set_rider(tmp_path)
     out = tmp_path / "t" / "tuned.yaml"
     r = tune(str(rider), "hacs3", ("braking", "turn-left-0.6"), trials=1, budget=10, out=out)
-    assert r.best_score >= r.default_score
+    assert r.best_objective >= r.default_objective
     held_out = ("turn-right-0.6", "indoor", "slalom")
     before = mean_score(load_profile(str(rider)), "hacs3", None, held_out, 2)
     tuned = load_profile(str(out))  # a run of the written profile uses human.tuned.hacs3
@@ -33,7 +33,7 @@ def test_tune_improves_the_mean_score_on_courses_it_did_not_tune_on(tmp_path):
     assert out.with_suffix(".png").stat().st_size > 10_000
     # resumable: the same output continues the study up to the new budget
     again = tune(str(rider), "hacs3", ("braking", "turn-left-0.6"), trials=1, budget=12, out=out)
-    assert again.trials == 12 and again.best_score >= r.best_score
+    assert again.trials == 12 and again.best_objective >= r.best_objective
 
 
 @pytest.mark.parametrize(
