@@ -44,7 +44,9 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
   allows) until stopped, then sit upright and hold still. If the end of the route comes within
   the stopping distance ``v^2 / (2 a_abort)`` plus a margin before the light has turned red (a
   scheme that cannot reach the threshold in the lane), the rider brakes the same way anyway
-  rather than leave the lane.
+  rather than leave the lane. This is the idealised rider (``braking="ideal"``); by default
+  the braking test is ridden by the human braking model of :mod:`pure_courses.rider.human`
+  (reaction time, self-selected acceleration, a share of the range).
 
 During the first :data:`SETTLE_S` the rider sits upright (the seat tares its load cell then).
 Lean noise with the profile's standard deviation, from the run's seeded generator, is added to
