@@ -167,8 +167,10 @@ def load_cohort(path: str | Path) -> Cohort:
         if e["type"] == "value_error" and ": duplicate id" in msg:
             key, _, msg = msg.removeprefix("Value error, ").partition(": ")
             loc = ("individuals", int(key.split("[")[1].split("]")[0]), "id")
-        elif e["type"] == "literal_error":
-            msg = msg.replace("Input should be", "must be")
+        elif e["type"] == "missing":
+            msg = "missing required key"
+        elif msg.startswith("Input should be"):
+            msg = msg.replace("Input should be", "must be", 1)
         elif e["type"] == "extra_forbidden":
             fields = ", ".join(
                 Individual.model_fields

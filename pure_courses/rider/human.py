@@ -36,7 +36,7 @@ import difflib
 import math
 import random
 from collections.abc import Mapping
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any
 
 from pure_courses.errors import ConfigError
@@ -392,10 +392,6 @@ class BrakingRider:
         v_plan = max(0.0, self.v_brake - p.brake_decel_mps2 * (t - self.t_brake))
         target = max(self.lean_back_max, min(0.0, -self.gain * (speed - v_plan)))
         return self._toward(target, self.brake_rate, dt)
-
-
-def field_names() -> tuple[str, ...]:
-    return tuple(f.name for f in fields(HumanBraking))
 
 
 # --------------------------------------------------------------------------------------------

@@ -175,7 +175,7 @@ def test_cohort_loader_one_line_errors(tmp_path):
     cases = [
         (
             good.replace("mass_kg: 63", "mass_kg: 300"),
-            r"individuals\[1\]\.mass_kg: .*less than or equal to 200 \(line \d+\)",
+            r"individuals\[1\]\.mass_kg: must be less than or equal to 200 \(line \d+\)",
         ),
         (
             good.replace("sex: male, age_y: 47", "sex: mal, age_y: 47"),
