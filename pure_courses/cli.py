@@ -131,12 +131,14 @@ def _run_schema(args: argparse.Namespace) -> int:
 
 _TUNE_EPILOG = """\
 examples:
-  pure-courses tune mwcu-novice                        HACS3, default courses, 20 candidates
-  pure-courses tune ab-novice --courses braking slalom --trials 2 --budget 30 --jobs 2
-  pure-courses tune my-rider.yaml --out tuned/me.yaml  again later: continues the same study
+  pure-courses tune mwcu-novice           HACS3, default courses, 20 candidates
+  pure-courses tune ab-novice --courses braking slalom --budget 30 --jobs 2
+  pure-courses tune me.yaml --out t/me.yaml     again: continues the study
 
-Writes the profile with human.tuned.SCHEME (run/batch/practice use it), the optuna study
-(SQLite, OUT with .db: resumable) and a plot of the search (OUT with .png).
+Writes FILE, the profile with human.tuned.SCHEME (run, batch and practice use
+it for that scheme), the optuna study next to it (FILE with .db: resumable)
+and a plot of the search (FILE with .png). Score ties are broken by the
+route's lateral error and the braking effort.
 """
 
 

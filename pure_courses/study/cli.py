@@ -99,13 +99,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 _HUMAN_EPILOG = """\
 examples:
-  pure-courses study human-braking --cohort cohorts/novice-abi.yaml cohorts/novice-mwcu.yaml \\
-      --jobs 2 --out out/novices
-  pure-courses study human-braking --cohort cohorts/experienced.yaml --tune --out out/pilots
+  pure-courses study human-braking --jobs 2 --out out/novices \\
+      --cohort cohorts/novice-abi.yaml cohorts/novice-mwcu.yaml
+  pure-courses study human-braking --cohort cohorts/experienced.yaml --tune \\
+      --out out/pilots
 
-Writes DIR/trials.csv (one row per trial), DIR/table.md (per group mean +- sd of braking
-effort J, torso ROM, max interaction moment, braking distance and time) and
-DIR/human-braking.png (one panel per metric, the individuals' points).
+Writes DIR/trials.csv (one row per trial), DIR/table.md (per group mean +- sd
+of braking effort J, torso ROM, max interaction moment, braking distance and
+time) and DIR/human-braking.png (one panel per metric, the individuals'
+points). Cohort files: cohorts/README.md.
 """
 
 
