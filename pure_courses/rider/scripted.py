@@ -44,7 +44,9 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
   allows) until stopped, then sit upright and hold still. If the end of the route comes within
   the stopping distance ``v^2 / (2 a_abort)`` plus a margin before the light has turned red (a
   scheme that cannot reach the threshold in the lane), the rider brakes the same way anyway
-  rather than leave the lane.
+  rather than leave the lane. This is the idealised rider (``braking="ideal"``); by default
+  the braking test is ridden by the human braking model of :mod:`pure_courses.rider.human`
+  (reaction time, self-selected acceleration, a share of the range).
 
 During the first :data:`SETTLE_S` the rider sits upright (the seat tares its load cell then).
 Lean noise with the profile's standard deviation, from the run's seeded generator, is added to
@@ -71,6 +73,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from pure_courses.rider.human import human_brake_lean, start_human_braking
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.profile import RiderProfile
 from pure_courses.rider.registry import register_policy
@@ -170,6 +173,9 @@ class ScriptedPolicy(Policy):
         Overrides the profile's preferred cruise speed [m/s].
     gains : ScriptedGains, optional
         Overrides the default gains.
+    braking : {"human", "ideal"}
+        On the braking test: the human braking model (:mod:`pure_courses.rider.human`,
+        default) or the idealised rider (no reaction time, full backward lean).
     **overrides
         Single gains by name, e.g. ``ScriptedPolicy(a_plan_mps2=0.2)``.
 
@@ -184,8 +190,12 @@ class ScriptedPolicy(Policy):
         self,
         cruise_speed_mps: float | None = None,
         gains: ScriptedGains | None = None,
+        braking: str = "human",
         **overrides: float,
     ):
+        if braking not in ("human", "ideal"):
+            raise ValueError(f"braking: expected 'human' or 'ideal', got {braking!r}")
+        self.braking_model = braking
         self.cruise_override = cruise_speed_mps
         self.gains = replace(gains or ScriptedGains(), **overrides)
         self._route_cache: dict[int, tuple[object, RiderRoute]] = {}
@@ -214,6 +224,9 @@ class ScriptedPolicy(Policy):
         else:
             self.threshold = math.inf
         self.cruise = cruise
+        self.human = None
+        if self.braking_test and self.braking_model == "human":
+            self.human = start_human_braking(profile, self.rng, self.threshold)
         yaw_rate_max = min(
             g.yaw_rate_max_rad_s,
             g.twist_use_fraction * profile.torso.twist_rad * YAW_RATE_PER_TWIST,
@@ -339,7 +352,9 @@ class ScriptedPolicy(Policy):
             band = g.learn_band_mps
             rate = self.ki * max(-band, min(band, err)) / max(v_ref, g.learn_speed_floor_mps)
             self.cruise_gain = max(0.0, min(g.cruise_gain_max, self.cruise_gain + rate * dt))
-        if self.braking_test:
+        if self.human is not None:
+            lean_f = human_brake_lean(self, p, lean_f, dt)
+        elif self.braking_test:
             lean_f = self._braking(p, lean_f)
         twist = self._twist(p, proj.s, speed)
         if self.noise > 0.0:  # the rider's own unsteadiness, kept within the range of motion
