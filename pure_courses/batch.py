@@ -23,7 +23,6 @@ Spec format::
 
 from __future__ import annotations
 
-import csv
 import glob
 import hashlib
 import itertools
@@ -31,6 +30,7 @@ import math
 import multiprocessing as mp
 import os
 import signal
+import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable, Iterator
@@ -42,6 +42,7 @@ import yaml
 
 from pure_courses.control.schemes import SchemeError, run_sensitivities
 from pure_courses.errors import ConfigError, PureCoursesError, read_text
+from pure_courses.outputs import printable
 from pure_courses.paths import courses_dir
 from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, course_path, run_once
 from pure_courses.scoring import METRIC_UNITS, PENALISED
@@ -50,11 +51,14 @@ __all__ = [
     "COLUMNS",
     "BatchSpec",
     "ResultsStore",
+    "batch_size",
+    "check_size",
     "derive_seed",
     "execute",
     "expand",
     "load_batch_spec",
     "parse_sweep",
+    "preflight",
     "run_batch",
 ]
 
@@ -100,32 +104,113 @@ def derive_seed(base_key: str, index: int) -> int:
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
 
 
-def parse_sweep(text: str, source: str = "--sweep") -> tuple[str, tuple[float, ...]]:
-    """``nu_p=0:1:0.1`` (start:stop:step, inclusive) or ``nu=0.2,0.5,0.8`` -> (name, values)."""
+MAX_RUNS = 10_000
+"""Runs a batch may have unless ``--max-runs`` (``max_runs=``) raises the cap."""
+MAX_RUNS_LIMIT = 1_000_000
+"""The highest ``--max-runs``: the run list is held in memory (about 1 KB a run)."""
+MAX_JOBS = 1024
+"""The most worker processes ``--jobs`` asks for."""
+
+
+def parse_sweep(
+    text: str, source: str = "--sweep", max_values: int = MAX_RUNS_LIMIT
+) -> tuple[str, tuple[float, ...]]:
+    """``nu_p=0:1:0.1`` (start:stop:step, inclusive) or ``nu=0.2,0.5,0.8`` -> (name, values).
+
+    The number of values is worked out before any is made: more than ``max_values`` is refused.
+    """
     name, sep, rhs = text.partition("=")
     name = name.strip()
+    shown = printable(text)
     if not sep or name not in SENSITIVITY_KEYS:
         raise PureCoursesError(
-            f"{source}: {text!r}: expected NAME=start:stop:step or NAME=v1,v2 with NAME one of "
+            f"{source}: {shown!r}: expected NAME=start:stop:step or NAME=v1,v2 with NAME one of "
             f"{', '.join(SENSITIVITY_KEYS)}"
         )
+    hint = "values must be start:stop:step with step > 0, or a comma list"
     try:
-        if ":" in rhs:
-            start, stop, step = (float(v) for v in rhs.split(":"))
-            if step <= 0 or stop < start:
-                raise ValueError
-            n = math.floor((stop - start) / step + 1e-9) + 1
-            values = tuple(round(start + i * step, 10) for i in range(n))
-        else:
-            values = tuple(float(v) for v in rhs.split(","))
+        numbers = [float(v) for v in rhs.split(":" if ":" in rhs else ",")]
     except ValueError:
-        raise PureCoursesError(
-            f"{source}: {text!r}: values must be start:stop:step with step > 0, or a comma list"
-        ) from None
+        raise PureCoursesError(f"{source}: {shown!r}: {hint}") from None
+    if not all(math.isfinite(v) for v in numbers):
+        raise PureCoursesError(f"{source}: {shown!r}: values must be finite numbers in [0, 1]")
+    if ":" in rhs:
+        if len(numbers) != 3 or numbers[2] <= 0 or numbers[1] < numbers[0]:
+            raise PureCoursesError(f"{source}: {shown!r}: {hint}")
+        start, stop, step = numbers
+        n = math.floor((stop - start) / step + 1e-9) + 1
+        if n > max_values:
+            raise PureCoursesError(
+                f"{source}: {shown!r} makes {n:,} values, more than the {max_values:,} runs a "
+                "batch may have; use a larger step"
+            )
+        values = tuple(round(start + i * step, 10) for i in range(n))
+    else:
+        values = tuple(numbers)
     bad = [v for v in values if not 0.0 <= v <= 1.0]
     if bad:
         raise PureCoursesError(f"{source}: {name} values must be in [0, 1], got {bad[0]:g}")
+    if len(set(values)) != len(values):
+        twice = next(v for v in values if values.count(v) > 1)
+        raise PureCoursesError(
+            f"{source}: {shown!r}: the value {twice!r} comes twice (a step below 1e-10 rounds "
+            "values together); each run must differ"
+        )
     return name, values
+
+
+def batch_size(spec: BatchSpec) -> int:
+    """The number of runs of ``spec``, counted without making them."""
+    per_course = sum(math.prod(len(v) for v in grid.values()) for grid in spec.schemes.values())
+    return len(spec.courses) * len(spec.riders) * per_course * spec.seeds
+
+
+def check_size(spec: BatchSpec, max_runs: int = MAX_RUNS) -> int:
+    """The batch's size, or one line when it is over ``max_runs`` (the ``--max-runs`` cap)."""
+    if not 1 <= max_runs <= MAX_RUNS_LIMIT:
+        raise PureCoursesError(f"--max-runs: expected 1 to {MAX_RUNS_LIMIT:,}, got {max_runs:,}")
+    n = batch_size(spec)
+    if n > max_runs:
+        counts = (
+            f"{len(spec.courses)} course(s) x {len(spec.riders)} rider(s) x "
+            f"{n // max(1, len(spec.courses) * len(spec.riders) * spec.seeds):,} scheme "
+            f"setting(s) x {spec.seeds:,} seed(s)"
+        )
+        hint = (
+            f"give --max-runs {n} to run it anyway"
+            if n <= MAX_RUNS_LIMIT
+            else f"at most {MAX_RUNS_LIMIT:,} runs fit in one batch; split it"
+        )
+        raise PureCoursesError(
+            f"batch: {n:,} runs ({counts}) is more than the cap of {max_runs:,}; {hint}"
+        )
+    return n
+
+
+def preflight(spec: BatchSpec, spec_file: str | None = None) -> None:
+    """Load every rider profile and build the policy once, so a bad rider or policy is one line
+    before the batch starts rather than an error row per run."""
+    from pure_courses.rider import load_profile, make_policy
+
+    riders, policy = (
+        (f"{spec_file}: riders", f"{spec_file}: policy")
+        if spec_file
+        else (
+            "--riders",
+            "--policy",
+        )
+    )
+    for rider in spec.riders:
+        try:
+            load_profile(rider)
+        except PureCoursesError as err:
+            raise PureCoursesError(f"{riders}: {err}") from None
+    try:
+        make_policy(spec.policy, **dict(spec.policy_options))
+    except PureCoursesError as err:
+        raise PureCoursesError(f"{policy}: {err}") from None
+    except (TypeError, ValueError) as err:
+        raise PureCoursesError(f"{policy}: {spec.policy!r}: {err}") from None
 
 
 def _expand_courses(patterns: Iterable[str], source: str) -> tuple[str, ...]:
@@ -256,7 +341,12 @@ def spec_from_options(
 ) -> BatchSpec:
     """A spec from CLI options; ``--sweep`` applies to every listed scheme that uses it."""
     policy_name, policy_options = _policy(policy, "--policy")
-    grids = dict(parse_sweep(s) for s in (sweeps or []))
+    grids: dict[str, tuple[float, ...]] = {}
+    for text in sweeps or []:
+        name, values = parse_sweep(text)
+        if name in grids:
+            raise PureCoursesError(f"--sweep: {name} is swept twice; give one --sweep {name}=...")
+        grids[name] = values
     names = schemes or ["hacs3"]
     out = {}
     takes = {}
@@ -283,7 +373,8 @@ def spec_from_options(
 
 
 def expand(spec: BatchSpec) -> list[RunSpec]:
-    """Every run of the spec, in a stable order, each with its derived seed."""
+    """Every run of the spec, in a stable order, each with its derived seed; two runs with one
+    key (two course files of one name, a value listed twice) are refused."""
     runs = []
     for course in spec.courses:
         for rider in spec.riders:
@@ -299,6 +390,21 @@ def expand(spec: BatchSpec) -> list[RunSpec]:
                                 course, rider, scheme, sens, seed, spec.policy, spec.policy_options
                             )
                         )
+    seen: dict[str, RunSpec] = {}
+    for run in runs:
+        other = seen.setdefault(run.key, run)
+        if other is not run:
+            what = (
+                f"the courses {printable(other.course)} and {printable(run.course)} share a name"
+                if other.course != run.course
+                else f"the riders {printable(other.rider)} and {printable(run.rider)} share a name"
+                if other.rider != run.rider
+                else "a value is listed twice"
+            )
+            raise PureCoursesError(
+                f"batch: two runs have the key {printable(run.key)!r} ({what}); each run needs "
+                "its own key"
+            )
     return runs
 
 
@@ -342,38 +448,37 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
 
 
 class ResultsStore:
-    """``DIR/results.csv`` (appended per row, flushed) and ``DIR/results.parquet`` (rewritten)."""
+    """``DIR/results.csv`` (a :class:`~pure_courses.journal.Journal`: appended per row, fsynced,
+    one row per run key) and ``DIR/results.parquet`` (rewritten from the same rows)."""
 
-    def __init__(self, out_dir: str | Path, resume: bool = False):
+    def __init__(
+        self, out_dir: str | Path, resume: bool = False, warn: Callable[[str], None] | None = None
+    ):
+        from pure_courses.journal import Journal
+
         self.dir = Path(out_dir)
         self.csv_path = self.dir / "results.csv"
         self.parquet_path = self.dir / "results.parquet"
         self.dir.mkdir(parents=True, exist_ok=True)
         if self.csv_path.exists() and not resume:
             raise PureCoursesError(
-                f"{self.csv_path}: results already exist; use --resume to continue, or a new --out"
+                f"{printable(self.csv_path)}: results already exist; use --resume to continue, "
+                "or a new --out"
             )
-        self.rows: list[dict[str, str]] = []
-        if self.csv_path.exists():
-            with self.csv_path.open(newline="") as fh:
-                self.rows = [r for r in csv.DictReader(fh) if r.get("key")]
-        new = not self.csv_path.exists()
-        self._fh = self.csv_path.open("a", newline="")
-        self._writer = csv.DictWriter(self._fh, fieldnames=COLUMNS, extrasaction="ignore")
-        if new:
-            self._writer.writeheader()
-            self._fh.flush()
+        self.journal = Journal(self.csv_path, COLUMNS, check=_check_row, warn=warn)
         self._last_parquet = 0.0
 
     @property
+    def rows(self) -> list[dict[str, str]]:
+        """One row per run key, the latest attempt of each."""
+        return list(self.journal.rows.values())
+
+    @property
     def done_keys(self) -> set[str]:
-        return {r["key"] for r in self.rows if r.get("status") == "ok"}
+        return {k for k, r in self.journal.rows.items() if r.get("status") == "ok"}
 
     def append(self, row: dict[str, Any]) -> None:
-        self._writer.writerow(row)
-        self._fh.flush()
-        os.fsync(self._fh.fileno())
-        self.rows.append({k: str(row.get(k, "")) for k in COLUMNS})
+        self.journal.append(row)
         if time.monotonic() - self._last_parquet > 1.0:
             self.write_parquet()
 
@@ -382,32 +487,79 @@ class ResultsStore:
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        table = pa.table({c: _column(c, [r.get(c, "") for r in self.rows]) for c in COLUMNS})
+        rows = self.rows
+        table = pa.table({c: _column(c, [r.get(c, "") for r in rows]) for c in COLUMNS})
         tmp = self.parquet_path.with_suffix(".parquet.tmp")
-        pq.write_table(table, tmp)
-        tmp.replace(self.parquet_path)
+        try:
+            pq.write_table(table, tmp)
+            tmp.replace(self.parquet_path)
+        except BaseException:
+            tmp.unlink(missing_ok=True)
+            raise
         self._last_parquet = time.monotonic()
 
     def close(self) -> None:
-        self.write_parquet()
-        self._fh.close()
+        try:
+            self.journal.close()
+        finally:
+            self.write_parquet()
+
+
+_TEXT_COLUMNS = ("key", "course", "rider", "scheme", "status", "error", "reason")
+_INT_COLUMNS = ("seed", "infractions", *INFRACTION_COLUMNS)
+
+
+def _check_row(row: dict[str, str]) -> str | None:
+    """Why a row read back from results.csv is not one this module wrote (None: it is)."""
+    if row["status"] not in ("ok", "error"):
+        return f"status {printable(row['status'])!r} is not ok or error"
+    if row["completed"] not in ("", "True", "False"):
+        return f"completed {printable(row['completed'])!r} is not True or False"
+    for name in COLUMNS:
+        value = row[name]
+        if name in _TEXT_COLUMNS or name == "completed" or value == "":
+            continue
+        try:
+            int(value) if name in _INT_COLUMNS else float(value)
+        except ValueError:
+            kind = "a whole number" if name in _INT_COLUMNS else "a number"
+            return f"cell {name} {printable(value)!r} is not {kind}"
+    key = row["key"]
+    head = f"{row['course']}|{row['rider']}|{row['scheme']}|"
+    if not (key.startswith(head) and key.endswith(f"|seed={row['seed']}")):
+        return "its key disagrees with its course, rider, scheme or seed cells"
+    return None
 
 
 def _column(name: str, values: list[str]):
     import pyarrow as pa
 
-    if name in ("key", "course", "rider", "scheme", "status", "error", "reason"):
+    if name in _TEXT_COLUMNS:
         return pa.array([str(v) for v in values], pa.string())
     if name == "completed":
         return pa.array([None if v in ("", None) else str(v) == "True" for v in values], pa.bool_())
-    if name in ("seed", "infractions", *INFRACTION_COLUMNS):
+    if name in _INT_COLUMNS:
         return pa.array([None if v in ("", None) else int(v) for v in values], pa.int64())
     return pa.array([None if v in ("", None) else float(v) for v in values], pa.float64())
 
 
 # ---------------------------------------------------------------------- executors
-def _ignore_sigint() -> None:
+def _worker_init() -> None:
+    """A pool worker: Ctrl-C is the parent's to handle, SIGTERM ends it quietly (the parent's
+    SIGTERM handler is not inherited), and it ends when the parent dies (no orphans)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _die_with_parent()
+
+
+def _die_with_parent() -> None:
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # not Linux: the pool's own clean-up still applies
+        pass
 
 
 def _execute_packed(args: tuple[RunSpec, str | None]) -> dict[str, Any]:
@@ -415,12 +567,13 @@ def _execute_packed(args: tuple[RunSpec, str | None]) -> dict[str, Any]:
 
 
 def _local(runs: list[RunSpec], jobs: int, rerun_dir: str | None) -> Iterator[dict[str, Any]]:
+    jobs = min(jobs, len(runs))
     if jobs <= 1:
         for run in runs:
             yield execute(run, rerun_dir)
         return
     ctx = mp.get_context("fork")
-    pool = ctx.Pool(jobs, initializer=_ignore_sigint, maxtasksperchild=50)
+    pool = ctx.Pool(jobs, initializer=_worker_init, maxtasksperchild=50)
     try:
         yield from pool.imap_unordered(_execute_packed, [(r, rerun_dir) for r in runs], chunksize=1)
         pool.close()
@@ -439,6 +592,8 @@ def _ray(
             "--executor ray needs Ray: pip install 'pure-courses[distributed]' (or use --executor local)"
         ) from None
     started = False
+    if not runs:
+        return
     if not ray.is_initialized():
         os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         if address:
@@ -451,6 +606,7 @@ def _ray(
                 _node_ip_address="127.0.0.1",
             )
         started = True
+        _terminate_as_interrupt()  # ray.init makes SIGTERM a sys.exit of the driver
     try:
         remote = ray.remote(execute)
         pending = [remote.remote(run, rerun_dir) for run in runs]
@@ -459,7 +615,37 @@ def _ray(
             yield ray.get(done[0])
     finally:
         if started:
-            ray.shutdown()
+            with _signals_deferred():
+                ray.shutdown()
+
+
+def _raise_interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
+def _terminate_as_interrupt() -> None:
+    """SIGTERM stops a batch the way Ctrl-C does: finished runs saved, workers stopped."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+
+
+class _signals_deferred:
+    """Hold SIGINT and SIGTERM while saving or shutting down; ``hit`` says if one came."""
+
+    def __enter__(self):
+        self.hit = False
+        self._old = {}
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._note)
+        return self
+
+    def _note(self, signum, frame) -> None:
+        self.hit = True
+
+    def __exit__(self, *exc) -> None:
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
 
 
 @dataclass
@@ -482,44 +668,71 @@ def run_batch(
     address: str | None = None,
     rerun_dir: str | None = None,
     on_row: Callable[[dict[str, Any], int, int], None] | None = None,
+    max_runs: int = MAX_RUNS,
+    warn: Callable[[str], None] | None = None,
 ) -> BatchOutcome:
     """Run every run of ``spec`` not already done in ``out_dir``; rows are stored as they finish.
 
-    ``on_row(row, done, total)`` is called after each stored row (the CLI's progress bar).
-    A KeyboardInterrupt stops the workers, keeps what finished and returns ``interrupted=True``.
+    ``on_row(row, done, total)`` is called after each stored row (the CLI's progress bar);
+    ``warn(line)`` receives the report of a repaired results file. The size cap, the riders and
+    the policy are checked before anything runs. A KeyboardInterrupt (or SIGTERM) stops the
+    workers, keeps what finished and returns ``interrupted=True``. A results file that cannot
+    be written (a full disk) stops the batch with one line; every row written before is kept.
     """
     jobs = jobs or os.cpu_count() or 1
-    store = ResultsStore(out_dir, resume=resume)
+    if not 1 <= jobs <= MAX_JOBS:
+        raise PureCoursesError(f"--jobs: expected 1 to {MAX_JOBS}, got {jobs}")
+    if executor not in ("local", "ray"):
+        raise PureCoursesError(f"--executor: unknown executor {executor!r}; valid: local, ray")
+    check_size(spec, max_runs)
+    preflight(spec)
     runs = expand(spec)
+    store = ResultsStore(out_dir, resume=resume, warn=warn)
     done = store.done_keys
-    # Errors are retried on resume; drop their old rows so each key has one row.
-    store.rows = [r for r in store.rows if r.get("status") == "ok"]
     todo = [r for r in runs if r.key not in done]
-    if rerun_dir:
-        Path(rerun_dir).mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     failed = 0
     interrupted = False
-    if executor == "local":
-        source = _local(todo, jobs, rerun_dir)
-    elif executor == "ray":
-        source = _ray(todo, jobs, rerun_dir, address)
-    else:
-        raise PureCoursesError(f"--executor: unknown executor {executor!r}; valid: local, ray")
+    write_error: OSError | None = None
+    old_term = signal.getsignal(signal.SIGTERM)
+    _terminate_as_interrupt()
+    source = (_local if executor == "local" else _ray)(
+        todo, jobs, rerun_dir, *((address,) if executor == "ray" else ())
+    )
     count = 0
     try:
-        for row in source:
-            store.append(row)
-            count += 1
-            failed += row.get("status") == "error"
-            if on_row is not None:
-                on_row(row, count, len(todo))
-    except KeyboardInterrupt:
-        interrupted = True
-        if hasattr(source, "close"):
+        try:
+            for row in source:
+                with _signals_deferred() as late:  # a row is written whole or not at all
+                    try:
+                        store.append(row)
+                    except OSError as err:
+                        write_error = err
+                        break
+                count += 1
+                failed += row.get("status") == "error"
+                if late.hit:
+                    raise KeyboardInterrupt
+                if on_row is not None:
+                    on_row(row, count, len(todo))
+        except KeyboardInterrupt:
+            interrupted = True
+        with _signals_deferred() as late:
             source.close()
+            try:
+                store.close()
+            except OSError as err:
+                write_error = write_error or err
+        interrupted = interrupted or late.hit
     finally:
-        store.close()
+        if threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGTERM, old_term)
+    if write_error is not None:
+        raise PureCoursesError(
+            f"{printable(store.csv_path)}: cannot write ({write_error.strerror or write_error}); "
+            f"the batch stopped; the {len(store.done_keys)} finished run(s) written are kept; "
+            f"free space and continue with --out {printable(out_dir)} --resume"
+        )
     return BatchOutcome(
         rows=store.rows,
         ran=count,

@@ -19,6 +19,7 @@ from collections.abc import Callable, Sequence
 from pure_courses.control.schemes import scheme_names
 from pure_courses.course import course_json_schema, list_courses, load_course, validate_paths
 from pure_courses.errors import PureCoursesError
+from pure_courses.outputs import printable
 from pure_courses.paths import courses_dir, rider_models_dir
 
 __all__ = ["build_parser", "main"]
@@ -62,7 +63,7 @@ def _run_validate(args: argparse.Namespace) -> int:
     status = EXIT_OK
     for result in validate_paths(args.paths):
         if result.course is not None:
-            print(f"ok  {result.path}  ({result.course.name})")
+            print(printable(f"ok  {result.path}  ({result.course.name})"))
         else:
             print(_one_line(str(result.error)), file=sys.stderr)
             status = EXIT_USER_ERROR
@@ -93,7 +94,7 @@ def _run_list(args: argparse.Namespace) -> int:
             print(_one_line(str(err)), file=sys.stderr)
             status = EXIT_USER_ERROR
             continue
-        print(f"  {course.name:<20} {course.description}")
+        print("  " + printable(f"{course.name:<20} {course.description}"))
     riders = sorted(rider_models_dir().glob("*.yaml")) if rider_models_dir().is_dir() else []
     print(f"Rider profiles ({rider_models_dir()}):")
     for path in riders:
@@ -146,7 +147,9 @@ heavy packages inside the handlers, so ``--help`` stays fast)."""
 
 
 def _one_line(text: str) -> str:
-    return " ".join(text.split())
+    """One line, safe to print: whitespace runs become a space, control characters (ANSI
+    escapes, lone surrogates) are shown escaped (:func:`pure_courses.outputs.printable`)."""
+    return printable(" ".join(text.split()))
 
 
 class _Parser(argparse.ArgumentParser):

@@ -169,6 +169,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--address", help="Ray cluster address to join (default: start a local one on 127.0.0.1)"
     )
     add_rerun_argument(b, directory=True)
+    b.add_argument(
+        "--max-runs",
+        type=int,
+        default=None,
+        metavar="N",
+        help="allow a batch of up to N runs (default: 10000; at most 1000000)",
+    )
+    b.add_argument(
+        "--dry-run",
+        action="store_true",
+        help="check the spec, riders, policy and outputs, print the number of runs, run nothing",
+    )
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
     b.set_defaults(func=_batch)
 
@@ -176,6 +188,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from pure_courses.outputs import check_outputs, run_outputs, write_text
     from pure_courses.report import print_card
     from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, load_policy_spec, resolve_course
@@ -189,6 +202,7 @@ def _run(args: argparse.Namespace) -> int:
         if not args.key_script:
             raise PureCoursesError("--policy keyboard needs --key-script FILE when run headless")
         options["key_script"] = args.key_script
+    check_outputs(run_outputs(args))
     sim = build_simulation(course, profile, args.scheme, sens, args.seed, policy, options)
     keeper = ScoreKeeper.for_simulation(sim, {"policy": policy})
     sim.add_observer(keeper)
@@ -207,14 +221,57 @@ def _run(args: argparse.Namespace) -> int:
         sim.add_observer(snapshot_observer(sim, args.snapshot))
     if sink is not None and hasattr(sink, "set_score_source"):
         sink.set_score_source(lambda: keeper.card.to_dict() if keeper.card else None)
-    sim.run()
+    try:
+        stopped_at = run_interruptibly(sim)
+    except KeyboardInterrupt:  # a second Ctrl-C: nothing more is written
+        unwritten = [o.option for o in run_outputs(args)]
+        print(
+            "run: interrupted twice; stopped at once"
+            + (f", {', '.join(unwritten)} not written" if unwritten else ""),
+            file=sys.stderr,
+        )
+        return 130
     card = keeper.card
     if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(card.to_dict(), indent=2) + "\n")
+        write_text("--json", args.json, json.dumps(card.to_dict(), indent=2) + "\n")
     if not args.quiet:
         print_card(card, Console())
+    if stopped_at is not None:
+        written = [o.option for o in run_outputs(args)]
+        print(
+            f"run: interrupted at t = {stopped_at:.2f} s; the score card covers the run to there"
+            + (f" ({', '.join(written)} written)" if written else ""),
+            file=sys.stderr,
+        )
+        return 130
     return 0
+
+
+def run_interruptibly(sim) -> float | None:
+    """Run ``sim``; a Ctrl-C (or SIGTERM) ends it after the current step, as a stop on request,
+    so its observers (score card, recording) finish. Returns the simulated time of that stop,
+    or None when the run ended by itself. A second signal raises KeyboardInterrupt."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        sim.run()
+        return None
+    came: list[float] = []
+
+    def stop(signum, frame):
+        if came:
+            raise KeyboardInterrupt
+        came.append(sim.t)
+        sim.request_stop()
+
+    old = {sig: signal.signal(sig, stop) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        sim.run()
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    return came[0] if came else None
 
 
 _NETNS_FLAG = "PURE_COURSES_PRIVATE_NETNS"
@@ -234,10 +291,15 @@ def _private_netns_prefix() -> list[str] | None:
     return ["unshare", "--net", "sh", "-c", 'ip link set lo up && exec "$@"', "--"]
 
 
-def _batch_in_private_netns(args: argparse.Namespace) -> int | None:
-    """Ray's own servers (gcs_server, raylet) bind every interface even with the node address set
-    to 127.0.0.1, so a local Ray instance runs the whole batch in a private network namespace,
-    where loopback is the only interface. Returns the exit code, or None to run here."""
+def _batch_in_own_session(args: argparse.Namespace) -> int | None:
+    """A local Ray instance runs the whole batch in a child process of its own session, where a
+    terminal's Ctrl-C does not reach Ray's servers; this process forwards SIGINT and SIGTERM to
+    it and, once it ends, kills whatever is left in its process group (Ray's agents ignore
+    SIGTERM and would outlive it). Ray's servers (gcs_server, raylet) bind every interface even
+    with the node address set to 127.0.0.1, so the child also gets a private network namespace,
+    where loopback is the only interface, when the machine allows one. Returns the exit code, or
+    None to run here."""
+    import signal
     import subprocess
 
     if args.executor != "ray" or args.address or os.environ.get(_NETNS_FLAG) == "1":
@@ -249,19 +311,47 @@ def _batch_in_private_netns(args: argparse.Namespace) -> int | None:
             "Ray's servers will listen on all interfaces",
             file=sys.stderr,
         )
-        return None
-    print(
-        "ray: local instance in a private network namespace (listens on loopback only)",
-        file=sys.stderr,
-    )
+        prefix = []
+    else:
+        print(
+            "ray: local instance in a private network namespace (listens on loopback only)",
+            file=sys.stderr,
+        )
     env = dict(os.environ, **{_NETNS_FLAG: "1"})
     proc = subprocess.Popen(
-        [*prefix, sys.executable, "-m", "pure_courses.cli", *args.argv], env=env
+        [*prefix, sys.executable, "-m", "pure_courses.cli", *args.argv],
+        env=env,
+        start_new_session=True,
     )
+    signals = {"n": 0}
+
+    def forward(signum, frame):
+        signals["n"] += 1
+        if signals["n"] >= 3:  # a third Ctrl-C: stop everything now
+            _kill_group(proc.pid)
+        else:
+            proc.send_signal(signal.SIGINT)
+
+    old = {sig: signal.signal(sig, forward) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        return proc.wait()
-    except KeyboardInterrupt:  # the child got the same Ctrl-C and saves what finished
-        return proc.wait()
+        code = proc.wait()
+    finally:
+        _kill_group(proc.pid)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    if code < 0:
+        print(f"batch: stopped by signal {-code}", file=sys.stderr)
+        return 128 - code
+    return code
+
+
+def _kill_group(pgid: int) -> None:
+    import signal
+
+    try:
+        os.killpg(pgid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 def _batch(args: argparse.Namespace) -> int:
@@ -275,14 +365,22 @@ def _batch(args: argparse.Namespace) -> int:
         TimeRemainingColumn,
     )
 
-    from pure_courses.batch import expand, load_batch_spec, run_batch, spec_from_options
-    from pure_courses.report import plot_scores, summary_table
+    from pure_courses.batch import (
+        MAX_JOBS,
+        MAX_RUNS,
+        check_size,
+        load_batch_spec,
+        preflight,
+        run_batch,
+        spec_from_options,
+    )
+    from pure_courses.outputs import OutputPath, check_dir, check_outputs, printable
 
-    if args.jobs is not None and args.jobs < 1:
-        raise PureCoursesError(f"--jobs: expected a whole number >= 1, got {args.jobs}")
-    code = _batch_in_private_netns(args)
-    if code is not None:
-        return code
+    if args.jobs is not None and not 1 <= args.jobs <= MAX_JOBS:
+        raise PureCoursesError(
+            f"--jobs: expected a whole number from 1 to {MAX_JOBS}, got {args.jobs}"
+        )
+    max_runs = MAX_RUNS if args.max_runs is None else args.max_runs
     if args.spec:
         if args.courses or args.riders or args.schemes or args.sweep:
             raise PureCoursesError(
@@ -294,13 +392,35 @@ def _batch(args: argparse.Namespace) -> int:
         spec = spec_from_options(
             args.courses, args.riders, schemes, args.sweep, args.seeds, args.policy
         )
+    total = check_size(spec, max_runs)
+    preflight(spec, args.spec)
     if args.resume and not args.out:
         raise PureCoursesError("--resume needs --out DIR (the batch to continue)")
     out = Path(args.out or f"results/batch-{time.strftime('%Y%m%d-%H%M%S')}")
-    console = Console(stderr=True)
-    total = len(expand(spec))
+    outputs = [OutputPath("--out", out, directory=True)]
+    if args.rerun_dir is not None:
+        outputs.append(OutputPath("--rerun-dir", args.rerun_dir, directory=True))
+    if not args.resume and (out / "results.csv").exists():
+        raise PureCoursesError(
+            f"{printable(out / 'results.csv')}: results already exist; use --resume to "
+            "continue, or a new --out"
+        )
     jobs = args.jobs or os.cpu_count() or 1
-    console.print(f"batch: {total} runs, {jobs} {args.executor} worker(s) -> {out}")
+    if args.dry_run:
+        for o in outputs:
+            check_dir(o.option, o.path)
+        print(
+            f"batch: {total} runs, {jobs} {args.executor} worker(s) -> {printable(out)} (dry run)"
+        )
+        return 0
+    check_outputs(outputs)
+    code = _batch_in_own_session(args)
+    if code is not None:
+        return code
+    console = Console(stderr=True)
+    console.print(
+        f"batch: {total} runs, {jobs} {args.executor} worker(s) -> {printable(out)}", markup=False
+    )
     progress = Progress(
         TextColumn("[bold]{task.description}"),
         BarColumn(),
@@ -331,19 +451,45 @@ def _batch(args: argparse.Namespace) -> int:
             address=args.address,
             rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
             on_row=on_row,
+            max_runs=max_runs,
+            warn=lambda line: console.print(f"warning: {line}", markup=False),
         )
-    stdout = Console(file=sys.stdout, width=120)
-    table = summary_table(outcome.rows, title=f"batch summary ({out})")
-    stdout.print(table)
-    with (out / "summary.txt").open("w") as fh:
-        Console(file=fh, width=120).print(table)
-    png = plot_scores(outcome.rows, out / "scores.png")
-    rate = 60.0 * outcome.ran / outcome.wall_s if outcome.wall_s > 0 else 0.0
-    console.print(
-        f"{outcome.ran} run(s) in {outcome.wall_s:.1f} s ({rate:.0f}/min), {outcome.skipped} already done,"
-        f" {outcome.failed} failed; results: {out / 'results.csv'}, {out / 'results.parquet'}, {png}"
-    )
-    if outcome.interrupted:
-        console.print(f"interrupted: finished runs are saved; continue with --out {out} --resume")
+    interrupted = outcome.interrupted or _write_summary(outcome, out, console)
+    if interrupted:
+        console.print(
+            f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
+            markup=False,
+        )
         return 130
     return 1 if outcome.failed else 0
+
+
+def _write_summary(outcome, out: Path, console) -> bool:
+    """Print and save the summary table and the score plot, holding Ctrl-C and SIGTERM until
+    both are written; returns whether one came meanwhile."""
+    from rich.console import Console
+
+    from pure_courses.batch import _signals_deferred
+    from pure_courses.outputs import printable
+    from pure_courses.report import plot_scores, summary_table
+
+    with _signals_deferred() as late:
+        table = summary_table(outcome.rows, title=f"batch summary ({printable(out)})")
+        Console(file=sys.stdout, width=120).print(table)
+        try:
+            with (out / "summary.txt").open("w") as fh:
+                Console(file=fh, width=120).print(table)
+            png = plot_scores(outcome.rows, out / "scores.png")
+        except OSError as err:
+            raise PureCoursesError(
+                f"{printable(out)}: cannot write the summary ({err.strerror or err}); the "
+                "results (results.csv, results.parquet) are kept"
+            ) from None
+    rate = 60.0 * outcome.ran / outcome.wall_s if outcome.wall_s > 0 else 0.0
+    console.print(
+        f"{outcome.ran} run(s) in {outcome.wall_s:.1f} s ({rate:.0f}/min), {outcome.skipped} "
+        f"already done, {outcome.failed} failed; results: {printable(out / 'results.csv')}, "
+        f"{printable(out / 'results.parquet')}, {printable(png)}",
+        markup=False,
+    )
+    return late.hit

@@ -3,12 +3,19 @@
 from __future__ import annotations
 
 from rich.console import Console, Group
+from rich.markup import escape
 from rich.panel import Panel
 from rich.table import Table
 
+from pure_courses.outputs import printable
 from pure_courses.scoring import METRIC_UNITS, ScoreCard
 
 __all__ = ["card_renderable", "print_card"]
+
+
+def _name(value) -> str:
+    """A user-given name for a rich cell: control characters escaped, no markup read into it."""
+    return escape(printable(value))
 
 
 def _fmt(value) -> str:
@@ -22,7 +29,7 @@ def _fmt(value) -> str:
 def card_renderable(card: ScoreCard) -> Panel:
     """The score card as a rich panel: verdict, score with its terms, metrics, infractions."""
     run = card.run
-    title = f"{run.get('course', '?')} · {run.get('rider', '?')} · {run.get('scheme', '?')}"
+    title = " · ".join(_name(run.get(k, "?")) for k in ("course", "rider", "scheme"))
     sens = run.get("sensitivities") or {}
     sens_txt = ", ".join(f"{k}={v:g}" for k, v in sens.items())
     verdict = "[green]completed[/]" if card.completed else f"[red]not completed ({card.reason})[/]"
@@ -47,7 +54,7 @@ def card_renderable(card: ScoreCard) -> Panel:
         for col in ("kind", "t [s]", "x [m]", "y [m]", "detail"):
             inf.add_column(col)
         for i in card.infractions:
-            inf.add_row(i.kind, f"{i.t:.2f}", f"{i.x:.2f}", f"{i.y:.2f}", i.detail)
+            inf.add_row(i.kind, f"{i.t:.2f}", f"{i.x:.2f}", f"{i.y:.2f}", _name(i.detail))
         parts.append(inf)
     else:
         parts.append("no infractions")
@@ -107,8 +114,8 @@ def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
         table.add_column(col, justify="left" if col in ("course", "scheme") else "right")
     for s in summary_rows(rows):
         table.add_row(
-            s["course"],
-            s["scheme"],
+            _name(s["course"]),
+            _name(s["scheme"]),
             str(s["runs"]),
             str(s["errors"]),
             f"{100 * s['completion_rate']:.0f} %",

@@ -53,8 +53,19 @@ class RunSpec:
 
     @property
     def key(self) -> str:
-        sens = ",".join(f"{k}={v:g}" for k, v in sorted(self.sensitivities))
+        sens = ",".join(f"{k}={_exact(v)}" for k, v in sorted(self.sensitivities))
         return f"{Path(self.course).stem}|{Path(self.rider).stem}|{self.scheme}|{sens}|seed={self.seed}"
+
+
+def _exact(value: float) -> str:
+    """``%g`` when that is exact (the usual keys: ``0.5``, ``1``), else the shortest round trip:
+    two different values never share a key.
+
+    >>> _exact(0.5), _exact(1.0), _exact(0.5000001)
+    ('0.5', '1', '0.5000001')
+    """
+    short = f"{value:g}"
+    return short if float(short) == value else repr(float(value))
 
 
 def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:

@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 from pure_courses.study.options import STUDY_SCHEMES, StudyError, parse_grid, parse_schemes
 
@@ -112,9 +111,9 @@ def _check_options(args: argparse.Namespace) -> None:
         raise StudyError(f"--jobs must be at least 1, got {args.jobs}")
     if args.hip_torque_limit is not None and not args.hip_torque_limit > 0:
         raise StudyError(f"--hip-torque-limit must be > 0 N m, got {args.hip_torque_limit:g}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise StudyError(f"--out {args.out}: exists and is not a directory")
+    from pure_courses.outputs import OutputPath, check_outputs
+
+    check_outputs([OutputPath("--out", args.out, directory=True)])
 
 
 def run_braking(args: argparse.Namespace) -> int:

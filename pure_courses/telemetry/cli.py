@@ -55,6 +55,9 @@ A viewer started here listens on 127.0.0.1 only.
 
 def rerun_target_arg(value: str) -> RerunTarget:
     """``argparse`` type of ``--rerun``: a :class:`RerunTarget`, or a usage error."""
+    if value.strip().lower().endswith(".rrd") and value.strip() not in (".rrd",):
+        # The command checks the path with its other outputs and makes a missing directory.
+        return RerunTarget("file", path=Path(value.strip()).expanduser())
     try:
         return parse_target(value, option="")
     except PureCoursesError as err:
@@ -163,11 +166,18 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
 
 def run_replay(args: argparse.Namespace) -> int:
     """Handler of ``replay``; returns the exit code."""
+    from pure_courses.outputs import printable
+
     path = Path(args.file)
+    if path.is_dir():
+        raise PureCoursesError(
+            f"{printable(path)}: is a directory; give an .rrd recording or a recorded-input file "
+            "(pure-courses run --record OUT)"
+        )
     if not path.is_file():
-        raise PureCoursesError(f"{path}: no such file")
+        raise PureCoursesError(f"{printable(path)}: no such file")
     if is_rrd(path):
-        if args.rerun is not None or args.score or args.json:
+        if args.rerun is not None or args.score or args.json is not None:
             raise PureCoursesError(
                 f"{path}: a Rerun recording opens in the viewer; --rerun, --score and --json "
                 "apply to recorded-input files"
@@ -179,10 +189,12 @@ def run_replay(args: argparse.Namespace) -> int:
 
 
 def _replay_recording(path: Path, args: argparse.Namespace) -> int:
+    from pure_courses.outputs import check_outputs, run_outputs, write_text
     from pure_courses.rider.record import load_recording, simulation_from_recording
     from pure_courses.scoring import ScoreKeeper
 
     recording = load_recording(path)
+    check_outputs(run_outputs(args))
     sim = simulation_from_recording(recording)
     keeper = ScoreKeeper.for_simulation(sim, {"replay_of": str(path)})
     sim.add_observer(keeper)
@@ -197,10 +209,7 @@ def _replay_recording(path: Path, args: argparse.Namespace) -> int:
     card = keeper.card.to_dict() if keeper.card is not None else {}
     text = json.dumps(card, indent=2, default=str)
     if args.json:
-        try:
-            Path(args.json).write_text(text + "\n", encoding="utf-8")
-        except OSError as err:
-            raise PureCoursesError(f"--json {args.json}: {err.strerror}") from None
+        write_text("--json", args.json, text + "\n")
     if args.score:
         sys.stdout.write(text + "\n")
     return 0

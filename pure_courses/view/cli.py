@@ -5,6 +5,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from pure_courses.errors import PureCoursesError
@@ -47,8 +48,8 @@ def _positive_seconds(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected seconds > 0, got {text!r}") from None
-    if not value > 0.0:
-        raise argparse.ArgumentTypeError(f"expected seconds > 0, got {value:g}")
+    if not 0.0 < value < math.inf:
+        raise argparse.ArgumentTypeError(f"expected a finite number of seconds > 0, got {value:g}")
     return value
 
 
@@ -101,6 +102,9 @@ def run_practice(args: argparse.Namespace) -> int:
     if not 1.0 <= args.fps <= 240.0:
         raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {args.fps:g}")
     snapshots = [parse_snapshot_spec(s) for s in args.snapshot]
+    from pure_courses.outputs import check_outputs, run_outputs
+
+    check_outputs(run_outputs(args))
     course = resolve_course(args.course)
     profile = load_profile(args.rider)
     options = {"key_script": args.key_script} if args.key_script else {}
