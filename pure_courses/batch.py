@@ -562,24 +562,95 @@ def _die_with_parent() -> None:
         pass
 
 
-def _execute_packed(args: tuple[RunSpec, str | None]) -> dict[str, Any]:
-    return execute(*args)
+_TASKS_PER_WORKER = 50  # a fresh process now and then bounds what a long batch can leak
+
+
+def _worker_main(conn, rerun_dir: str | None) -> None:
+    """A worker process: run the specs the parent sends until it sends None or goes away."""
+    _worker_init()
+    try:
+        while (run := conn.recv()) is not None:
+            conn.send(execute(run, rerun_dir))
+    except (EOFError, OSError):  # the parent is gone: nobody to report to
+        pass
+    finally:
+        os._exit(0)
+
+
+class _Worker:
+    def __init__(self, ctx, rerun_dir: str | None):
+        self.conn, child = ctx.Pipe()
+        self.proc = ctx.Process(target=_worker_main, args=(child, rerun_dir), daemon=True)
+        self.proc.start()
+        child.close()
+        self.run: RunSpec | None = None
+        self.tasks = 0
+
+    def stop(self) -> None:
+        if self.proc.is_alive():
+            self.proc.kill()
+        self.proc.join()
+        self.conn.close()
+
+
+def _died_row(run: RunSpec, code: int | None) -> dict[str, Any]:
+    row = dict.fromkeys(COLUMNS, "")
+    row.update(
+        key=run.key,
+        course=Path(run.course).stem,
+        rider=Path(run.rider).stem,
+        scheme=run.scheme,
+        seed=run.seed,
+        status="error",
+        error=f"WorkerDied: the process running it ended with code {code}",
+    )
+    return row
 
 
 def _local(runs: list[RunSpec], jobs: int, rerun_dir: str | None) -> Iterator[dict[str, Any]]:
+    """Run specs in ``jobs`` forked processes, each with its own pipe (no lock shared between
+    processes, so a worker killed at any moment cannot stall the others or the clean-up)."""
+    from collections import deque
+    from multiprocessing.connection import wait
+
     jobs = min(jobs, len(runs))
     if jobs <= 1:
         for run in runs:
             yield execute(run, rerun_dir)
         return
     ctx = mp.get_context("fork")
-    pool = ctx.Pool(jobs, initializer=_worker_init, maxtasksperchild=50)
+    queue = deque(runs)
+    workers: list[_Worker] = []
     try:
-        yield from pool.imap_unordered(_execute_packed, [(r, rerun_dir) for r in runs], chunksize=1)
-        pool.close()
+        workers = [_Worker(ctx, rerun_dir) for _ in range(jobs)]
+        while queue or any(w.run is not None for w in workers):
+            for w in workers:
+                if w.run is None and queue:
+                    w.run = queue.popleft()
+                    w.conn.send(w.run)
+            busy = [w for w in workers if w.run is not None]
+            ready = set(wait([w.conn for w in busy] + [w.proc.sentinel for w in busy]))
+            for i, w in enumerate(workers):
+                if w.run is None or not ({w.conn, w.proc.sentinel} & ready):
+                    continue
+                try:
+                    row = w.conn.recv()
+                except (EOFError, OSError):
+                    w.proc.join()
+                    code = w.proc.exitcode
+                    if code in (-signal.SIGTERM, -signal.SIGINT):  # the batch is being stopped
+                        raise KeyboardInterrupt from None
+                    row = _died_row(w.run, code)
+                    w.tasks = _TASKS_PER_WORKER
+                w.run = None
+                w.tasks += 1
+                if w.tasks >= _TASKS_PER_WORKER:
+                    w.stop()
+                    workers[i] = _Worker(ctx, rerun_dir)
+                yield row
     finally:
-        pool.terminate()
-        pool.join()
+        for w in workers:
+            w.stop()
 
 
 def _ray(

@@ -454,7 +454,7 @@ def _batch(args: argparse.Namespace) -> int:
             max_runs=max_runs,
             warn=lambda line: console.print(f"warning: {line}", markup=False),
         )
-    interrupted = outcome.interrupted or _write_summary(outcome, out, console)
+    interrupted = _write_summary(outcome, out, console) or outcome.interrupted
     if interrupted:
         console.print(
             f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
