@@ -100,7 +100,9 @@ class BatchSpec:
 
 def derive_seed(base_key: str, index: int) -> int:
     """A seed from a run's parameters: the same run gets the same seed in any batch."""
-    digest = hashlib.sha256(f"{base_key}#{index}".encode()).digest()
+    # surrogateescape: a file name's undecodable bytes are part of its key (the same bytes for
+    # every UTF-8 key, so seeds stay as they were)
+    digest = hashlib.sha256(f"{base_key}#{index}".encode("utf-8", "surrogateescape")).digest()
     return int.from_bytes(digest[:4], "little") & 0x7FFFFFFF
 
 
@@ -531,11 +533,15 @@ def _check_row(row: dict[str, str]) -> str | None:
     return None
 
 
+def _utf8(value: object) -> str:
+    return str(value).encode("utf-8", "surrogateescape").decode("utf-8", "backslashreplace")
+
+
 def _column(name: str, values: list[str]):
     import pyarrow as pa
 
-    if name in _TEXT_COLUMNS:
-        return pa.array([str(v) for v in values], pa.string())
+    if name in _TEXT_COLUMNS:  # Arrow strings are UTF-8: a file name's stray byte shown as \xNN
+        return pa.array([_utf8(v) for v in values], pa.string())
     if name == "completed":
         return pa.array([None if v in ("", None) else str(v) == "True" for v in values], pa.bool_())
     if name in _INT_COLUMNS:

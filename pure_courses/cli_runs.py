@@ -394,9 +394,13 @@ def _batch(args: argparse.Namespace) -> int:
         )
     total = check_size(spec, max_runs)
     preflight(spec, args.spec)
-    if args.resume and not args.out:
+    if args.resume and args.out is None:
         raise PureCoursesError("--resume needs --out DIR (the batch to continue)")
-    out = Path(args.out or f"results/batch-{time.strftime('%Y%m%d-%H%M%S')}")
+    if args.out is not None:
+        check_dir("--out", args.out)  # an empty --out is refused, not taken as the default
+    out = Path(
+        args.out if args.out is not None else f"results/batch-{time.strftime('%Y%m%d-%H%M%S')}"
+    )
     outputs = [OutputPath("--out", out, directory=True)]
     if args.rerun_dir is not None:
         outputs.append(OutputPath("--rerun-dir", args.rerun_dir, directory=True))

@@ -1,7 +1,7 @@
 """A CSV results file kept as a journal: it survives a cut at any byte and holds one row per key.
 
-Each row is one physical line ending in ``\\n`` (cells that hold a backslash, a line break or a
-NUL are escaped, so a line never spans two) and a last cell ``crc32``, the CRC-32 of the rest of
+Each row is one physical line ending in ``\\n`` (a backslash, a line break, a NUL or a lone
+surrogate in a cell is escaped, so a line never spans two and is always UTF-8) and a last cell ``crc32``, the CRC-32 of the rest of
 the line, so a changed byte anywhere in a row is seen; rows are appended, flushed and fsynced as
 they come. Reading it back (``--resume``):
 
@@ -39,8 +39,8 @@ __all__ = ["Journal", "JournalReport", "read_journal"]
 
 _ESCAPES = {"\\": "\\\\", "\n": "\\n", "\r": "\\r", "\x00": "\\0"}
 _UNESCAPES = {v[1]: k for k, v in _ESCAPES.items()}
-_NEEDS_ESCAPE = re.compile(r"[\\\n\r\x00]")
-_ESCAPED = re.compile(r"\\(.)")
+_NEEDS_ESCAPE = re.compile(r"[\\\n\r\x00\ud800-\udfff]")
+_ESCAPED = re.compile(r"\\(u[0-9a-f]{4}|.)")
 
 RowCheck = Callable[[dict[str, str]], str | None]
 """Returns why a row read back is not valid (None: valid)."""
@@ -48,7 +48,7 @@ RowCheck = Callable[[dict[str, str]], str | None]
 
 def _escape(value: object) -> str:
     text = "" if value is None else str(value)
-    return _NEEDS_ESCAPE.sub(lambda m: _ESCAPES[m.group()], text)
+    return _NEEDS_ESCAPE.sub(lambda m: _ESCAPES.get(m.group()) or f"\\u{ord(m.group()):04x}", text)
 
 
 def _unescape(text: str) -> str:
@@ -56,6 +56,8 @@ def _unescape(text: str) -> str:
         return text
 
     def one(m: re.Match) -> str:
+        if len(m.group(1)) == 5:  # a lone surrogate (a file name's undecodable byte)
+            return chr(int(m.group(1)[1:], 16))
         if m.group(1) not in _UNESCAPES:
             raise ValueError(f"unknown escape \\{m.group(1)}")
         return _UNESCAPES[m.group(1)]

@@ -86,7 +86,7 @@ def _parse(option: str, value: str | os.PathLike) -> Path:
 
 
 def _existing_ancestor(option: str, path: Path) -> Path:
-    """The nearest ancestor of ``path`` that exists; it must be a directory one can write in."""
+    """The nearest ancestor of ``path`` that exists; it must be a directory."""
     parent = path.parent
     while True:
         try:
@@ -104,8 +104,6 @@ def _existing_ancestor(option: str, path: Path) -> Path:
         if not stat.S_ISDIR(st.st_mode):
             raise _fail(option, path, f"{printable(parent)} is a file, not a directory")
         break
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise _fail(option, path, f"cannot write in {printable(parent)} (permission denied)")
     return parent
 
 
@@ -135,10 +133,15 @@ def check_file(option: str, value: str | os.PathLike) -> Path:
     if st is not None:
         if stat.S_ISDIR(st.st_mode):
             raise _fail(option, path, "is a directory; give a file name")
-        if not os.access(path, os.W_OK):
-            raise _fail(option, path, "cannot be written (permission denied or read-only)")
         if stat.S_ISREG(st.st_mode):
-            _probe_dir(option, path, path.parent)
+            try:
+                with path.open("ab"):  # appending nothing changes nothing
+                    pass
+            except OSError as err:
+                raise _fail(option, path, f"cannot be written: {err.strerror}") from None
+            _probe_dir(option, path, path.parent)  # it is replaced through a new file
+        elif not os.access(path, os.W_OK):
+            raise _fail(option, path, "cannot be written (permission denied)")
         return path
     ancestor = _existing_ancestor(option, path)
     _probe_dir(option, path, ancestor)

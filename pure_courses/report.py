@@ -18,6 +18,11 @@ def _name(value) -> str:
     return escape(printable(value))
 
 
+def _plot_text(value) -> str:
+    """A user-given name for a matplotlib label: escaped, and no ``$`` read as mathtext."""
+    return printable(value).replace("$", r"\$")
+
+
 def _fmt(value) -> str:
     if value is None:
         return "—"
@@ -155,7 +160,7 @@ def plot_scores(rows: list[dict], path) -> str | None:
                 if pts:
                     xs = sorted(pts)
                     ax.plot(xs, [sum(pts[x]) / len(pts[x]) for x in xs], marker="o",
-                            label=f"{course} · {scheme} ({name})")  # fmt: skip
+                            label=_plot_text(f"{course} · {scheme} ({name})"))  # fmt: skip
         ax.set_xlabel("sensitivity")
         ax.set_ylabel("mean score (0–100)")
         ax.set_title("score against the swept sensitivity")
@@ -166,7 +171,7 @@ def plot_scores(rows: list[dict], path) -> str | None:
             / max(1, sum(1 for r in ok if r["course"] == c))
             for c in courses
         ]
-        ax.bar(courses, means)
+        ax.bar([_plot_text(c) for c in courses], means)
         ax.set_ylabel("mean score (0–100)")
         ax.set_title("score per course (nothing swept)")
         ax.tick_params(axis="x", rotation=45)

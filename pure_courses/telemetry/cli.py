@@ -66,12 +66,11 @@ def rerun_target_arg(value: str) -> RerunTarget:
 
 def add_rerun_argument(parser: argparse.ArgumentParser, *, directory: bool = False) -> None:
     """Declare ``--rerun TARGET`` (``args.rerun``: a :class:`RerunTarget` or ``None``), or with
-    ``directory=True`` ``--rerun-dir DIR`` (``args.rerun_dir``: a :class:`Path` or ``None``)."""
+    ``directory=True`` ``--rerun-dir DIR`` (``args.rerun_dir``: a str or ``None``)."""
     if directory:
         parser.add_argument(
             "--rerun-dir",
             metavar="DIR",
-            type=Path,
             default=None,
             help="save one Rerun recording (.rrd) per run in DIR (off by default)",
         )
