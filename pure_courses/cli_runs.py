@@ -388,7 +388,7 @@ def _batch(args: argparse.Namespace) -> int:
             )
         spec = load_batch_spec(args.spec)
     else:
-        schemes = [s.strip() for s in args.schemes.split(",")] if args.schemes else None
+        schemes = None if args.schemes is None else [s.strip() for s in args.schemes.split(",")]
         spec = spec_from_options(
             args.courses, args.riders, schemes, args.sweep, args.seeds, args.policy
         )

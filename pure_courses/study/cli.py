@@ -111,9 +111,9 @@ def _check_options(args: argparse.Namespace) -> None:
         raise StudyError(f"--jobs must be at least 1, got {args.jobs}")
     if args.hip_torque_limit is not None and not args.hip_torque_limit > 0:
         raise StudyError(f"--hip-torque-limit must be > 0 N m, got {args.hip_torque_limit:g}")
-    from pure_courses.outputs import OutputPath, check_outputs
+    from pure_courses.outputs import check_dir
 
-    check_outputs([OutputPath("--out", args.out, directory=True)])
+    check_dir("--out", args.out)  # made once the other arguments are checked too
 
 
 def run_braking(args: argparse.Namespace) -> int:
@@ -125,6 +125,9 @@ def run_braking(args: argparse.Namespace) -> int:
     from pure_courses.rider import load_profile
 
     profile = load_profile(args.rider)
+    from pure_courses.outputs import OutputPath, check_outputs
+
+    check_outputs([OutputPath("--out", args.out, directory=True)])
     try:
         from pure_courses.study import braking, report
     except ModuleNotFoundError as err:
