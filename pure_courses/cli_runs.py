@@ -188,7 +188,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
-    from pure_courses.outputs import check_outputs, run_outputs, write_text
+    from pure_courses.outputs import check_outputs, printable, run_outputs, write_text
     from pure_courses.report import print_card
     from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, load_policy_spec, resolve_course
@@ -231,11 +231,19 @@ def _run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    except OSError as err:  # an output written during the run (a full disk): the card first
+        if keeper.card is not None and not args.quiet:
+            print_card(keeper.card, Console())
+        named = ", ".join(f"{o.option} {o.path}" for o in run_outputs(args))
+        what = err.filename or f"an output ({named})"
+        raise PureCoursesError(
+            f"run: cannot write {printable(what)}: {err.strerror or err}"
+        ) from None
     card = keeper.card
-    if args.json:
-        write_text("--json", args.json, json.dumps(card.to_dict(), indent=2) + "\n")
     if not args.quiet:
         print_card(card, Console())
+    if args.json:
+        write_text("--json", args.json, json.dumps(card.to_dict(), indent=2) + "\n")
     if stopped_at is not None:
         written = [o.option for o in run_outputs(args)]
         print(

@@ -231,3 +231,29 @@ def test_hostile_course_names_print_safely(tmp_path):
     )
     assert bad.returncode == 2 and len(bad.stderr.splitlines()) == 1
     assert b"\x1b" not in bad.stderr and b"\\x1b[2J" in bad.stderr
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
+@pytest.mark.parametrize("option", ["--json", "--record"])
+def test_a_full_disk_is_one_line_and_the_card_is_still_shown(place, option):
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pure_courses.cli",
+            "run",
+            str(place / "tiny.yaml"),
+            option,
+            "/dev/full",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"{option} /dev/full: cannot write: No space left on device"
+        if option == "--json"
+        else "run: cannot write an output (--record /dev/full): No space left on device"
+    ]
+    assert "score" in proc.stdout  # the score card was printed before the failing write
