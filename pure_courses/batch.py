@@ -140,12 +140,15 @@ def parse_sweep(
         if len(numbers) != 3 or numbers[2] <= 0 or numbers[1] < numbers[0]:
             raise PureCoursesError(f"{source}: {shown!r}: {hint}")
         start, stop, step = numbers
-        n = math.floor((stop - start) / step + 1e-9) + 1
-        if n > max_values:
+        steps = (stop - start) / step  # inf for a subnormal step
+        if not steps < max_values:
+            many = f"{math.floor(steps) + 1:,}" if steps < 1e9 else f"about {steps:.0e}"
+            many = "too many" if math.isinf(steps) else many
             raise PureCoursesError(
-                f"{source}: {shown!r} makes {n:,} values, more than the {max_values:,} runs a "
+                f"{source}: {shown!r} makes {many} values, more than the {max_values:,} runs a "
                 "batch may have; use a larger step"
             )
+        n = math.floor(steps + 1e-9) + 1
         values = tuple(round(start + i * step, 10) for i in range(n))
     else:
         values = tuple(numbers)

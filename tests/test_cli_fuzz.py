@@ -69,7 +69,9 @@ def _call(capsys, argv, suite, passes=()):
 _NUMBER_TEXT = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True).map(repr),
     st.floats(min_value=0, max_value=1).map(repr),
-    st.sampled_from(["0", "1", "0.5", "1e-9", "1e-300", "1e300", "inf", "-inf", "nan", "", "x"]),
+    st.sampled_from(
+        ["0", "1", "0.5", "1e-9", "1e-300", "5e-324", "1e300", "inf", "-inf", "nan", "", "x"]
+    ),
     st.integers(-(10**25), 10**25).map(str),
 )
 _SWEEP = st.one_of(
