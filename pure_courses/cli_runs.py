@@ -426,6 +426,11 @@ def _batch(args: argparse.Namespace) -> int:
         )
         return 0
     check_outputs(outputs)
+    if args.resume and (out / "results.csv").exists():  # a file that cannot resume: one line
+        from pure_courses.batch import COLUMNS, _check_row
+        from pure_courses.journal import read_journal
+
+        read_journal(out / "results.csv", COLUMNS, _check_row)
     code = _batch_in_own_session(args)
     if code is not None:
         return code

@@ -99,7 +99,12 @@ def read_journal(
 ) -> tuple[dict[str, dict[str, str]], JournalReport]:
     """The rows of the journal at ``path`` by key (latest attempt), and what was repaired."""
     path = Path(path)
-    data = path.read_bytes()
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise PureCoursesError(
+            f"{printable(path)}: cannot read it: {err.strerror or err}"
+        ) from None
     report = JournalReport()
     header = _header(columns)
     if not data:

@@ -237,11 +237,20 @@ def test_two_course_files_of_one_name_are_refused(full, tmp_path):
         expand(spec)
 
 
-def test_a_file_that_is_not_a_results_journal_is_refused_and_left_alone(tmp_path):
+def test_a_file_that_is_not_a_results_journal_is_refused_and_left_alone(tmp_path, capsys):
     (tmp_path / "results.csv").write_text("name,value\nx,1\n")
     with pytest.raises(PureCoursesError, match="not the header of a results file"):
         ResultsStore(tmp_path, resume=True)
     assert (tmp_path / "results.csv").read_text() == "name,value\nx,1\n"
+    from pure_courses.cli import main
+
+    code = main(["batch", "--courses", "braking", "--out", str(tmp_path), "--resume"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "not the header" in err
+    (tmp_path / "results.csv").unlink()
+    (tmp_path / "results.csv").mkdir()
+    assert main(["batch", "--courses", "braking", "--out", str(tmp_path), "--resume"]) == 2
+    assert capsys.readouterr().err.strip().endswith("results.csv: cannot read it: Is a directory")
 
 
 def test_two_batches_cannot_write_one_directory(tmp_path):
