@@ -142,7 +142,7 @@ def parse_sweep(
         start, stop, step = numbers
         steps = (stop - start) / step  # inf for a subnormal step
         if not steps < max_values:
-            many = f"{math.floor(steps) + 1:,}" if steps < 1e9 else f"about {steps:.0e}"
+            many = f"{math.floor(steps + 1e-9) + 1:,}" if steps < 1e12 else f"about {steps:.0e}"
             many = "too many" if math.isinf(steps) else many
             raise PureCoursesError(
                 f"{source}: {shown!r} makes {many} values, more than the {max_values:,} runs a "
