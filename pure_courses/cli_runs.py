@@ -34,9 +34,11 @@ examples:
                      --sweep nu=0.2,0.5,0.8 --seeds 3
   pure-courses batch spec.yaml --out results/sweep1 --resume     continue an interrupted batch
   pure-courses batch spec.yaml --executor ray [--address HOST:PORT]
+  pure-courses batch spec.yaml --dry-run                          how many runs; check only
 
-Results: DIR/results.csv (one row per run, appended as each finishes), DIR/results.parquet,
-DIR/summary.txt and DIR/scores.png. The spec format is in README.md ("Batch scoring").
+Results: DIR/results.csv (one row per run, appended as each finishes; its last column crc32
+lets --resume repair a row cut by a crash), DIR/results.parquet, DIR/summary.txt and
+DIR/scores.png. The spec format is in README.md ("Batch scoring").
 """
 
 
