@@ -438,7 +438,9 @@ def _batch(args: argparse.Namespace) -> int:
         return code
     console = Console(stderr=True)
     console.print(
-        f"batch: {total} runs, {jobs} {args.executor} worker(s) -> {printable(out)}", markup=False
+        f"batch: {total} runs, {jobs} {args.executor} worker(s) -> {printable(out)}",
+        markup=False,
+        soft_wrap=True,
     )
     progress = Progress(
         TextColumn("[bold]{task.description}"),
@@ -471,13 +473,14 @@ def _batch(args: argparse.Namespace) -> int:
             rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
             on_row=on_row,
             max_runs=max_runs,
-            warn=lambda line: console.print(f"warning: {line}", markup=False),
+            warn=lambda line: console.print(f"warning: {line}", markup=False, soft_wrap=True),
         )
     interrupted = _write_summary(outcome, out, console) or outcome.interrupted
     if interrupted:
         console.print(
             f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
             markup=False,
+            soft_wrap=True,  # one line a script can read, whatever the width
         )
         return 130
     return 1 if outcome.failed else 0
@@ -510,5 +513,6 @@ def _write_summary(outcome, out: Path, console) -> bool:
         f"already done, {outcome.failed} failed; results: {printable(out / 'results.csv')}, "
         f"{printable(out / 'results.parquet')}, {printable(png)}",
         markup=False,
+        soft_wrap=True,
     )
     return late.hit

@@ -316,3 +316,17 @@ def test_a_really_full_disk_is_one_line_and_exit_2(full, tmp_path):
     err = [line for line in proc.stderr.splitlines() if "No space left" in line]
     assert len(err) == 1 and "--resume" in err[0], proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_the_cli_says_a_repair_in_one_line_and_completes_the_batch(batch_dir):
+    from .conftest import cli
+
+    cli("batch", "spec.yaml", "--jobs", "1", "--out", "o", "--no-progress", cwd=batch_dir)
+    csv_path = batch_dir / "o" / "results.csv"
+    full = csv_path.read_bytes()
+    csv_path.write_bytes(full[: len(full) - 40])  # the last row cut mid-write
+    out = cli("batch", "spec.yaml", "--out", "o", "--resume", "--no-progress", cwd=batch_dir)
+    said = [line for line in out.stderr.splitlines() if "repaired" in line]
+    assert len(said) == 1 and said[0].endswith("runs without a row run again"), out.stderr
+    assert "1 run(s) in" in out.stderr and "11 already done" in out.stderr
+    assert csv_path.read_bytes().count(b"\n") == 13  # header and 12 rows
