@@ -147,6 +147,10 @@ def test_rerun_dir_saves_one_recording_per_run(batch_dir, rerun_cli_env):
     assert len(files) == len(keys) == 12
     assert all(f.stat().st_size > 10_000 for f in files)
     rerun_bin = os.path.join(os.path.dirname(sys.executable), "rerun")
+    if not os.path.exists(rerun_bin):  # a venv on the system's site-packages: the system's
+        import shutil
+
+        rerun_bin = shutil.which("rerun") or rerun_bin
     check = subprocess.run([rerun_bin, "rrd", "verify", str(files[0])], capture_output=True,
                            text=True, timeout=120, env=rerun_cli_env)  # fmt: skip
     assert check.returncode == 0, check.stderr
