@@ -250,12 +250,16 @@ class Journal:
     def rewrite(self) -> None:
         """Write the header and one row per key to a temporary file, fsync it, rename it over."""
         tmp = self.path.with_name(self.path.name + ".tmp")
-        with tmp.open("w", encoding="utf-8", newline="") as fh:
-            fh.write(_header(self.columns).decode("utf-8"))
-            for row in self.rows.values():
-                fh.write(_line(row.get(c, "") for c in self.columns))
-            fh.flush()
-            os.fsync(fh.fileno())
+        try:
+            with tmp.open("w", encoding="utf-8", newline="") as fh:
+                fh.write(_header(self.columns).decode("utf-8"))
+                for row in self.rows.values():
+                    fh.write(_line(row.get(c, "") for c in self.columns))
+                fh.flush()
+                os.fsync(fh.fileno())
+        except BaseException:  # a full disk: the journal as it was stays the journal
+            tmp.unlink(missing_ok=True)
+            raise
         if self._fh is not None:
             self._fh.close()
         os.replace(tmp, self.path)
