@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from pathlib import Path
 
 from pure_courses.study.options import STUDY_SCHEMES, StudyError, parse_grid, parse_schemes
 
@@ -183,9 +182,9 @@ def _check_options(args: argparse.Namespace) -> None:
         raise StudyError(f"--jobs must be at least 1, got {args.jobs}")
     if args.hip_torque_limit is not None and not args.hip_torque_limit > 0:
         raise StudyError(f"--hip-torque-limit must be > 0 N m, got {args.hip_torque_limit:g}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise StudyError(f"--out {args.out}: exists and is not a directory")
+    from pure_courses.outputs import check_dir
+
+    check_dir("--out", args.out)  # made once the other arguments are checked too
 
 
 def run_braking(args: argparse.Namespace) -> int:
@@ -197,6 +196,9 @@ def run_braking(args: argparse.Namespace) -> int:
     from pure_courses.rider import load_profile
 
     profile = load_profile(args.rider)
+    from pure_courses.outputs import OutputPath, check_outputs
+
+    check_outputs([OutputPath("--out", args.out, directory=True)])
     try:
         from pure_courses.study import braking, report
     except ModuleNotFoundError as err:
