@@ -52,6 +52,7 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 from collections.abc import Callable
@@ -170,13 +171,17 @@ class _Layout:
     def hallway(self, centerline, width: float, edges: str) -> None:
         self.hallways.append({"centerline": list(centerline), "width": width, "edges": edges})
         for p in centerline:  # the edges stay within width of the centreline's points
-            self.extent += [(p[0] + dx, p[1] + dy) for dx in (-width, width) for dy in (-width, width)]
+            self.extent += [
+                (p[0] + dx, p[1] + dy) for dx in (-width, width) for dy in (-width, width)
+            ]
 
     def gate_across(self, p, heading: float, half_width: float) -> None:
         nx, ny = -math.sin(heading), math.cos(heading)
         self.gates.append(
-            ((p[0] + nx * half_width, p[1] + ny * half_width),
-             (p[0] - nx * half_width, p[1] - ny * half_width))
+            (
+                (p[0] + nx * half_width, p[1] + ny * half_width),
+                (p[0] - nx * half_width, p[1] - ny * half_width),
+            )
         )
 
     def mapping(self, name: str, rotation_deg: float) -> dict[str, Any]:
@@ -202,27 +207,31 @@ class _Layout:
         wx, wy = round(x1 - x0, ROUND), round(y1 - y0, ROUND)
         route = line(self.route)
         goal = w(self.goal_center or self.route[-1])
-        heading = math.degrees(math.atan2(self.route[1][1] - self.route[0][1],
-                                          self.route[1][0] - self.route[0][0]) + rot)
+        heading = math.degrees(
+            math.atan2(self.route[1][1] - self.route[0][1], self.route[1][0] - self.route[0][0])
+            + rot
+        )
         static = []
         for ob in self.static:
             if ob["shape"] == "circle":
                 static.append({**ob, "center": w(ob["center"])})
             else:  # boxes become polygons once turned
-                static.append({"shape": "polygon", "points": line(ob["points"]),
-                               "edges": ob["edges"]})
+                static.append(
+                    {"shape": "polygon", "points": line(ob["points"]), "edges": ob["edges"]}
+                )
         out: dict[str, Any] = {
             "name": name,
             "description": self.description,
             "arena": {"min": [0.0, 0.0], "max": [wx, wy]},
-            "start": {"x": route[0][0], "y": route[0][1],
-                      "heading_deg": round(heading % 360.0, 3)},
+            "start": {"x": route[0][0], "y": route[0][1], "heading_deg": round(heading % 360.0, 3)},
             "time_limit_s": round(self.time_limit_s, 1),
             "walls": [[[0.0, 0.0], [wx, 0.0], [wx, wy], [0.0, wy], [0.0, 0.0]]]
             + [line(p) for p in self.walls],
             "tape": [line(p) for p in self.tape],
-            "hallways": [{**h, "centerline": line(h["centerline"]), "width": round(h["width"], 3)}
-                         for h in self.hallways],
+            "hallways": [
+                {**h, "centerline": line(h["centerline"]), "width": round(h["width"], 3)}
+                for h in self.hallways
+            ],
             "static_obstacles": static,
             "projected_obstacles": [
                 {**{k: v for k, v in ob.items() if not k.startswith("_")}, "path": line(ob["path"])}
@@ -255,13 +264,19 @@ class _Layout:
                 yield from ((p[0] - r, p[1] - r), (p[0] + r, p[1] + r))
         for i in self.indicators:
             r = i["diameter"] / 2
-            yield from ((i["center"][0] - r, i["center"][1] - r),
-                        (i["center"][0] + r, i["center"][1] + r))
+            yield from (
+                (i["center"][0] - r, i["center"][1] - r),
+                (i["center"][0] + r, i["center"][1] + r),
+            )
 
 
 def _box(cx: float, cy: float, w: float, h: float) -> list[tuple[float, float]]:
-    return [(cx - w / 2, cy - h / 2), (cx + w / 2, cy - h / 2), (cx + w / 2, cy + h / 2),
-            (cx - w / 2, cy + h / 2)]
+    return [
+        (cx - w / 2, cy - h / 2),
+        (cx + w / 2, cy - h / 2),
+        (cx + w / 2, cy + h / 2),
+        (cx - w / 2, cy + h / 2),
+    ]
 
 
 def _ahead(p, heading: float, d: float) -> tuple[float, float]:
@@ -276,18 +291,23 @@ def _point_segment(p, a, b) -> float:
 
 
 def _polyline_distance(p, line) -> float:
-    return min(_point_segment(p, a, b) for a, b in zip(line[:-1], line[1:], strict=True))
+    return min(_point_segment(p, a, b) for a, b in itertools.pairwise(line))
 
 
 def _segment_distance(a, b, c, d) -> float:
     """Distance between segments ab and cd (sampled ends plus a crossing test)."""
+
     def orient(p, q, r):
         return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
 
     if orient(a, b, c) * orient(a, b, d) < 0 and orient(c, d, a) * orient(c, d, b) < 0:
         return 0.0
-    return min(_point_segment(a, c, d), _point_segment(b, c, d), _point_segment(c, a, b),
-               _point_segment(d, a, b))
+    return min(
+        _point_segment(a, c, d),
+        _point_segment(b, c, d),
+        _point_segment(c, a, b),
+        _point_segment(d, a, b),
+    )
 
 
 def _time_limit(route_length_m: float, width_m: float = 1.2) -> float:
@@ -297,7 +317,7 @@ def _time_limit(route_length_m: float, width_m: float = 1.2) -> float:
 
 
 def _route_length(route) -> float:
-    return sum(math.dist(a, b) for a, b in zip(route[:-1], route[1:], strict=True))
+    return sum(math.dist(a, b) for a, b in itertools.pairwise(route))
 
 
 # --- hallways, turns, doors ---------------------------------------------------------------------
@@ -356,7 +376,9 @@ def _turn(rng: random.Random, p: dict[str, Any]) -> _Layout:
 def _doorway(rng: random.Random, p: dict[str, Any]) -> _Layout:
     n, door, room_w, spacing = p["doors"], p["door_m"], p["room_width_m"], p["spacing_m"]
     half = room_w / 2
-    lay = _Layout(f"{n} doorway(s) {door:.2f} m clear, {spacing:.1f} m apart, room {room_w:.1f} m wide")
+    lay = _Layout(
+        f"{n} doorway(s) {door:.2f} m clear, {spacing:.1f} m apart, room {room_w:.1f} m wide"
+    )
     route = [(0.0, 0.0)]
     y = 1.5
     x_prev = 0.0
@@ -409,11 +431,17 @@ def _room(rng: random.Random, p: dict[str, Any]) -> _Layout:
             continue
         placed.append((cx, cy, bound))
         if kind == "circle":
-            lay.static.append({"shape": "circle", "center": (cx, cy), "radius": round(r, 3),
-                               "edges": "wall"})
+            lay.static.append(
+                {"shape": "circle", "center": (cx, cy), "radius": round(r, 3), "edges": "wall"}
+            )
         else:
-            lay.static.append({"shape": "box", "points": _box(cx, cy, bw, bh),
-                               "edges": "tape" if kind == "rug" else "wall"})
+            lay.static.append(
+                {
+                    "shape": "box",
+                    "points": _box(cx, cy, bw, bh),
+                    "edges": "tape" if kind == "rug" else "wall",
+                }
+            )
     for k in range(1, len(route) - 1):
         a, b = route[k - 1], route[k]
         heading = math.atan2(b[1] - a[1], b[0] - a[0])
@@ -429,7 +457,9 @@ def _obstacle_shape(rng: random.Random, p: dict[str, Any]) -> tuple[dict[str, An
     """The shape mapping and the radius of its bounding circle [m]."""
     size = p["size_m"]
     if p.get("shape", "circle") == "box":
-        return {"box": [round(2 * size, 3), round(2 * size * rng.uniform(0.6, 1.0), 3)]}, size * math.sqrt(2)
+        return {
+            "box": [round(2 * size, 3), round(2 * size * rng.uniform(0.6, 1.0), 3)]
+        }, size * math.sqrt(2)
     return {"circle": round(size, 3)}, size
 
 
@@ -511,14 +541,16 @@ def _crossing(rng: random.Random, p: dict[str, Any], given: dict[str, Any]) -> _
             path = _beside_track(rng, c_y, alpha, reach, rng.uniform(3.0, 5.0), length)
         else:
             path, shape_map, bound, speed = t
-        lay.projected.append({
-            "shape": shape_map,
-            "path": path,
-            "speed_mps": round(speed, 3),
-            "motion": "back_and_forth",
-            "phase": round(rng.random(), 3),
-            "_size": bound,
-        })
+        lay.projected.append(
+            {
+                "shape": shape_map,
+                "path": path,
+                "speed_mps": round(speed, 3),
+                "motion": "back_and_forth",
+                "phase": round(rng.random(), 3),
+                "_size": bound,
+            }
+        )
     lay.hallway([(0.0, -START_BACK_M), (0.0, length + END_PAST_M)], w, "tape")
     for f in (0.25, 0.5, 0.75):
         lay.gate_across((0.0, f * length), math.pi / 2, w / 2)
@@ -553,7 +585,7 @@ def _crossing_loop(rng: random.Random, p: dict[str, Any], given: dict[str, Any])
         p3 = (out * u[0], c2 + out * u[1])
         p4 = (-out * u[0], c2 - out * u[1])
         path = [p1, p2, p3, p4]
-        perimeter = _route_length(path + [p1])
+        perimeter = _route_length([*path, p1])
         # The obstacle is away from a crossing for the perimeter less the stretch it sweeps.
         need = _free_window_s(2 * inside) * speed + 2 * inside
         if perimeter < need:  # lengthen the parallel sides outward
@@ -561,19 +593,20 @@ def _crossing_loop(rng: random.Random, p: dict[str, Any], given: dict[str, Any])
             p1 = (p1[0] - extra * u[0], p1[1] - extra * u[1])
             p4 = (p4[0] - extra * u[0], p4[1] - extra * u[1])
             path = [p1, p2, p3, p4]
-        lay.projected.append({
-            "shape": shape_map,
-            "path": path,
-            "speed_mps": round(speed, 3),
-            "motion": "loop",
-            "phase": round(rng.random(), 3),
-            "_size": bound,
-        })
+        lay.projected.append(
+            {
+                "shape": shape_map,
+                "path": path,
+                "speed_mps": round(speed, 3),
+                "motion": "loop",
+                "phase": round(rng.random(), 3),
+                "_size": bound,
+            }
+        )
         y = c2 + inside + rng.uniform(1.8, 2.5)
     length = y
-    lay.description = (
-        f"{n} projected obstacle(s) looping across the route at "
-        + ", ".join(f"{a:.0f}°" for a in angles)
+    lay.description = f"{n} projected obstacle(s) looping across the route at " + ", ".join(
+        f"{a:.0f}°" for a in angles
     )
     lay.route = [(0.0, 0.0), (0.0, length)]
     lay.hallway([(0.0, -START_BACK_M), (0.0, length + END_PAST_M)], w, "tape")
@@ -593,9 +626,10 @@ def _braking(rng: random.Random, p: dict[str, Any]) -> _Layout:
         f"Braking test: {lw:.1f} m x {ll:.1f} m taped lane, light turns red above {thr:.2f} m/s"
     )
     back = 0.5  # [m] start inside the near end (room to roll back as the ballbot tips forward)
-    lay.tape.append(_box(0.0, ll / 2 - back, lw, ll) + [(-lw / 2, -back)])
-    lay.indicators.append({"center": (0.0, ll - back + 0.8), "diameter": 1.2,
-                           "threshold_mps": round(thr, 3)})
+    lay.tape.append([*_box(0.0, ll / 2 - back, lw, ll), (-lw / 2, -back)])
+    lay.indicators.append(
+        {"center": (0.0, ll - back + 0.8), "diameter": 1.2, "threshold_mps": round(thr, 3)}
+    )
     lay.gates.append(((-lw / 2, 1.0), (lw / 2, 1.0)))
     lay.route = [(0.0, 0.0), (0.0, ll - back - 0.5)]
     lay.goal_center = (0.0, 0.6 * (ll - back))
@@ -649,8 +683,10 @@ def _composite_try(rng: random.Random, w: float, edges: str, count: int) -> _Lay
                 outer = (pos[0] + sgn * nx * (w / 2 + 0.1), pos[1] + sgn * ny * (w / 2 + 0.1))
                 lay.walls.append([inner, outer])
             lay.gates.append(
-                ((pos[0] + nx * door / 2, pos[1] + ny * door / 2),
-                 (pos[0] - nx * door / 2, pos[1] - ny * door / 2))
+                (
+                    (pos[0] + nx * door / 2, pos[1] + ny * door / 2),
+                    (pos[0] - nx * door / 2, pos[1] - ny * door / 2),
+                )
             )
             pos = _ahead(pos, heading, 1.5)
             centre.append(pos)
@@ -665,22 +701,29 @@ def _composite_try(rng: random.Random, w: float, edges: str, count: int) -> _Lay
             rot = heading - math.pi / 2
             c, s = math.cos(rot), math.sin(rot)
             track = [(pos[0] + c * x - s * y, pos[1] + s * x + c * y) for x, y in track]
-            lay.projected.append({"shape": {"circle": round(radius, 3)}, "path": track,
-                                  "speed_mps": round(speed, 3), "motion": "back_and_forth",
-                                  "phase": round(rng.random(), 3), "_size": radius})
+            lay.projected.append(
+                {
+                    "shape": {"circle": round(radius, 3)},
+                    "path": track,
+                    "speed_mps": round(speed, 3),
+                    "motion": "back_and_forth",
+                    "phase": round(rng.random(), 3),
+                    "_size": radius,
+                }
+            )
             pos = _ahead(pos, heading, before + inside + 1.8)
             centre.append(pos)
     pos = _ahead(pos, heading, 1.2)
     centre.append(pos)
     route = _dedupe(centre[1:])
     # Folding: a leg must stay well clear of every leg but its neighbours.
-    segs = list(zip(route[:-1], route[1:], strict=True))
+    segs = list(itertools.pairwise(route))
     for i in range(len(segs)):
         for j in range(i + 2, len(segs)):
             if _segment_distance(*segs[i], *segs[j]) < 2 * w + 0.5:
                 return None
     lay.route = route
-    lay.hallway(_dedupe(centre) + [_ahead(pos, heading, END_PAST_M)], w, edges)
+    lay.hallway([*_dedupe(centre), _ahead(pos, heading, END_PAST_M)], w, edges)
     periods = sum(2 * _route_length(o["path"]) / o["speed_mps"] for o in lay.projected)
     lay.time_limit_s = _time_limit(_route_length(route), w) + periods + 20.0
     # A gate on the middle of each leg keeps the order.
@@ -708,8 +751,9 @@ def _dedupe(points):
 # --- the registry -------------------------------------------------------------------------------
 
 _OBSTACLES = {
-    "angle_deg": Param("angle of each track to the route (drawn per obstacle)", 0.0, 90.0,
-                       unit="deg"),
+    "angle_deg": Param(
+        "angle of each track to the route (drawn per obstacle)", 0.0, 90.0, unit="deg"
+    ),
     "speed_mps": Param("obstacle speed (drawn per obstacle from 0.5-1.7)", 0.3, 1.7, unit="m/s"),
     "size_m": Param("circle radius or half a box side (drawn per obstacle)", 0.15, 0.4, unit="m"),
 }
@@ -717,65 +761,88 @@ _OBSTACLES = {
 _FAMILIES: dict[str, _Family] = {
     "hallway": _Family(
         "straight hallway, walls or tape, 0.6-2.0 m wide",
-        {"width_m": Param("hallway width", 0.6, 2.0, unit="m"),
-         "length_m": Param("route length", 3.0, 8.0, unit="m"), "edges": _EDGES},
+        {
+            "width_m": Param("hallway width", 0.6, 2.0, unit="m"),
+            "length_m": Param("route length", 3.0, 8.0, unit="m"),
+            "edges": _EDGES,
+        },
         _hallway,
     ),
     "s-bend": _Family(
         "S-bend hallway: two opposite bends, 0.6-2.0 m wide",
-        {"width_m": Param("hallway width", 0.6, 2.0, unit="m"),
-         "offset_m": Param("sideways offset of the exit leg", 0.5, 2.0, unit="m"),
-         "bend_deg": Param("angle of the middle leg", 20.0, 60.0, unit="deg"), "edges": _EDGES},
+        {
+            "width_m": Param("hallway width", 0.6, 2.0, unit="m"),
+            "offset_m": Param("sideways offset of the exit leg", 0.5, 2.0, unit="m"),
+            "bend_deg": Param("angle of the middle leg", 20.0, 60.0, unit="deg"),
+            "edges": _EDGES,
+        },
         _s_bend,
     ),
     "turn": _Family(
         "one left or right turn of 30-120 deg, 0.6-1.5 m wide",
-        {"angle_deg": Param("turn angle", 30.0, 120.0, unit="deg"),
-         "width_m": Param("hallway width", 0.6, 1.5, unit="m"),
-         "direction": Param("turn direction", choices=("left", "right")), "edges": _EDGES},
+        {
+            "angle_deg": Param("turn angle", 30.0, 120.0, unit="deg"),
+            "width_m": Param("hallway width", 0.6, 1.5, unit="m"),
+            "direction": Param("turn direction", choices=("left", "right")),
+            "edges": _EDGES,
+        },
         _turn,
     ),
     "doorway": _Family(
         "one to three walls with 0.8 m doorways, offset from each other",
-        {"doors": Param("doorways in sequence", 1, 3, integer=True),
-         "door_m": Param("clear width of a doorway", 0.8, 1.0, unit="m"),
-         "room_width_m": Param("width of the room the walls cross", 2.5, 4.0, unit="m"),
-         "spacing_m": Param("distance between doorways", 2.0, 3.0, unit="m")},
+        {
+            "doors": Param("doorways in sequence", 1, 3, integer=True),
+            "door_m": Param("clear width of a doorway", 0.8, 1.0, unit="m"),
+            "room_width_m": Param("width of the room the walls cross", 2.5, 4.0, unit="m"),
+            "spacing_m": Param("distance between doorways", 2.0, 3.0, unit="m"),
+        },
         _doorway,
     ),
     "room": _Family(
         "walled room with furniture (boxes, round tables, a taped rug) to ride round",
-        {"furniture": Param("pieces of furniture", 2, 5, integer=True),
-         "room_width_m": Param("room width", 4.0, 7.0, unit="m"),
-         "room_length_m": Param("room length", 5.0, 8.0, unit="m")},
+        {
+            "furniture": Param("pieces of furniture", 2, 5, integer=True),
+            "room_width_m": Param("room width", 4.0, 7.0, unit="m"),
+            "room_length_m": Param("room length", 5.0, 8.0, unit="m"),
+        },
         _room,
     ),
     "crossing": _Family(
         "1-3 projected obstacles on straight tracks at 0-90 deg to the route, up to 1.7 m/s",
-        {"obstacles": Param("projected obstacles", 1, 3, integer=True), **_OBSTACLES,
-         "shape": Param("obstacle shape (drawn per obstacle)", choices=("circle", "box")),
-         "width_m": Param("taped hallway width", 1.2, 2.0, unit="m")},
+        {
+            "obstacles": Param("projected obstacles", 1, 3, integer=True),
+            **_OBSTACLES,
+            "shape": Param("obstacle shape (drawn per obstacle)", choices=("circle", "box")),
+            "width_m": Param("taped hallway width", 1.2, 2.0, unit="m"),
+        },
         lambda rng, p: _crossing(rng, p, p["_given"]),
     ),
     "crossing-loop": _Family(
         "1-2 projected obstacles looping round tracks that cross the route at 30-90 deg",
-        {"obstacles": Param("projected obstacles", 1, 2, integer=True),
-         **_OBSTACLES,
-         "angle_deg": Param("angle of the crossing sides to the route", 30.0, 90.0, unit="deg"),
-         "width_m": Param("taped hallway width", 1.2, 2.0, unit="m")},
+        {
+            "obstacles": Param("projected obstacles", 1, 2, integer=True),
+            **_OBSTACLES,
+            "angle_deg": Param("angle of the crossing sides to the route", 30.0, 90.0, unit="deg"),
+            "width_m": Param("taped hallway width", 1.2, 2.0, unit="m"),
+        },
         lambda rng, p: _crossing_loop(rng, p, p["_given"]),
     ),
     "braking": _Family(
         "braking test: taped lane with a speed light (red above a threshold)",
-        {"lane_width_m": Param("lane width", 1.8, 3.0, unit="m"),
-         "lane_length_m": Param("lane length", 4.5, 6.0, unit="m"),
-         "threshold_mps": Param("speed at which the light turns red", 1.0, 1.4, unit="m/s")},
+        {
+            "lane_width_m": Param("lane width", 1.8, 3.0, unit="m"),
+            "lane_length_m": Param("lane length", 4.5, 6.0, unit="m"),
+            "threshold_mps": Param("speed at which the light turns red", 1.0, 1.4, unit="m/s"),
+        },
         _braking,
     ),
     "composite": _Family(
         "corridor chaining 3-5 pieces: straights, turns, doorways, crossings",
-        {"pieces": Param("pieces chained", 3, 5, integer=True),
-         "width_m": Param("corridor width", 1.0, 1.6, unit="m"), "edges": _EDGES},
+        {
+            "pieces": Param("pieces chained", 3, 5, integer=True),
+            "width_m": Param("corridor width", 1.0, 1.6, unit="m"),
+            "edges": _EDGES,
+        },
         _composite,
     ),
 }
@@ -796,9 +863,7 @@ def family_params(family: str) -> dict[str, Param]:
 
 def _family(name: str) -> _Family:
     if name not in _FAMILIES:
-        raise GenerateError(
-            f"unknown course family {name!r}; families: {', '.join(_FAMILIES)}"
-        )
+        raise GenerateError(f"unknown course family {name!r}; families: {', '.join(_FAMILIES)}")
     return _FAMILIES[name]
 
 
