@@ -253,8 +253,15 @@ def spec_from_options(
     sweeps: list[str] | None,
     seeds: int,
     policy: str = "scripted",
+    generate: list[str] | None = None,
+    generated_dir: str | Path = "results/generated",
 ) -> BatchSpec:
-    """A spec from CLI options; ``--sweep`` applies to every listed scheme that uses it."""
+    """A spec from CLI options; ``--sweep`` applies to every listed scheme that uses it.
+
+    ``generate`` lists ``FAMILY:COUNT[:SEED]`` sets of generated courses (written into
+    ``generated_dir``, so each run names a file that can be ridden again); with them and no
+    ``courses``, only the generated ones run.
+    """
     policy_name, policy_options = _policy(policy, "--policy")
     grids = dict(parse_sweep(s) for s in (sweeps or []))
     names = schemes or ["hacs3"]
@@ -271,9 +278,16 @@ def spec_from_options(
         raise PureCoursesError(f"--sweep: no listed scheme uses {unused[0]!r}")
     if seeds < 1:
         raise PureCoursesError(f"--seeds: expected a whole number >= 1, got {seeds}")
-    pats = courses or [str(p) for p in sorted(courses_dir().glob("*.yaml"))]
+    generated: list[str] = []
+    if generate:
+        from pure_courses.course.generate import parse_generate_spec, write_generated
+
+        for text in generate:
+            family, count, first = parse_generate_spec(text)
+            generated += [str(p) for p in write_generated(family, count, first, generated_dir)]
+    pats = courses or ([] if generated else [str(p) for p in sorted(courses_dir().glob("*.yaml"))])
     return BatchSpec(
-        courses=_expand_courses(pats, "--courses"),
+        courses=(_expand_courses(pats, "--courses") if pats else ()) + tuple(generated),
         riders=tuple(riders or ["nominal"]),
         schemes=out,
         seeds=seeds,

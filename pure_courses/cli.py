@@ -140,6 +140,7 @@ _PLUGINS: tuple[str, ...] = (
     "pure_courses.study.cli",
     "pure_courses.view.cli",
     "pure_courses.telemetry.cli",
+    "pure_courses.cli_generate",
 )
 """Modules that add their own subcommands: each has ``add_parser(sub)`` (keep their imports of
 heavy packages inside the handlers, so ``--help`` stays fast)."""

@@ -143,6 +143,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument(
         "--riders", nargs="+", metavar="PROFILE", help="rider profiles (default: nominal)"
     )
+    b.add_argument(
+        "--generate",
+        action="append",
+        metavar="FAMILY:COUNT[:SEED]",
+        help="add COUNT generated courses of FAMILY from SEED (default 0), written to "
+        "OUT/generated/ (repeatable; see pure-courses generate --list)",
+    )
     b.add_argument("--schemes", metavar="A,B", help="comma-separated schemes (default: hacs3)")
     b.add_argument(
         "--sweep",
@@ -284,15 +291,22 @@ def _batch(args: argparse.Namespace) -> int:
     if code is not None:
         return code
     if args.spec:
-        if args.courses or args.riders or args.schemes or args.sweep:
+        if args.courses or args.riders or args.schemes or args.sweep or args.generate:
             raise PureCoursesError(
-                "give either SPEC.yaml or --courses/--riders/--schemes/--sweep, not both"
+                "give either SPEC.yaml or --courses/--generate/--riders/--schemes/--sweep, not both"
             )
         spec = load_batch_spec(args.spec)
     else:
         schemes = [s.strip() for s in args.schemes.split(",")] if args.schemes else None
         spec = spec_from_options(
-            args.courses, args.riders, schemes, args.sweep, args.seeds, args.policy
+            args.courses,
+            args.riders,
+            schemes,
+            args.sweep,
+            args.seeds,
+            args.policy,
+            generate=args.generate,
+            generated_dir=Path(args.out or "results") / "generated",
         )
     if args.resume and not args.out:
         raise PureCoursesError("--resume needs --out DIR (the batch to continue)")
