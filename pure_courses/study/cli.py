@@ -93,6 +93,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--no-plot", action="store_true", help="skip sweep.png")
     p.add_argument("--quiet", action="store_true", help="print only the summary")
     p.set_defaults(func=run_braking)
+    from pure_courses.study import robustness
+
+    robustness.add_parser(sub)
     return p
 
 
