@@ -29,8 +29,11 @@ __all__ = [
     "FILLET_MAX_RADIUS_M",
     "GOOD_CLEARANCE_M",
     "SAMPLE_SPACING_M",
+    "CrossingRegion",
     "Projection",
     "RiderRoute",
+    "Stretch",
+    "crossing_regions",
     "segment_distances",
 ]
 
@@ -303,3 +306,121 @@ class RiderRoute:
     def heading_at(self, s: float) -> float:
         """Tangent heading [rad] at arc length ``s`` (unwrapped along the path)."""
         return self._hs[self.index_at(s)]
+
+
+# --- projected obstacles: when each stretch of the route is swept -------------------------------
+
+STRETCH_M = 0.3  # [m] a crossing is cut into stretches this long, each with its own timing
+OCCUPANCY_DT_S = 0.02  # [s] sampling of an obstacle's cycle
+
+
+class Stretch:
+    """A stretch ``[s_in, s_out]`` [m] of route (positions of the device centre) that projected
+    obstacle ``obstacle`` can sweep, with when it does over one period (sampled every ``dt``)."""
+
+    def __init__(self, obstacle: int, s_in: float, s_out: float, busy, dt: float, period: float):
+        self.obstacle = obstacle
+        self.s_in, self.s_out = s_in, s_out
+        self.dt, self.period = dt, period
+        self.n = len(busy)
+        # Prefix counts over two periods: any occupancy in a window is one subtraction.
+        self._count = np.concatenate([[0], np.cumsum(np.tile(np.asarray(busy, bool), 2))]).tolist()
+
+    def is_blocked(self, t0: float, t1: float) -> bool:
+        """Whether the obstacle occupies the stretch at any time in ``[t0, t1]`` [s]."""
+        if t1 < t0:
+            return False
+        k0 = math.floor((t0 % self.period) / self.dt)
+        count = math.ceil((t1 - t0) / self.dt) + 1
+        if count >= self.n:
+            return self._count[self.n] > 0
+        return self._count[k0 + count] - self._count[k0] > 0
+
+
+class CrossingRegion:
+    """Stretches close enough together that nobody could wait between them: the device waits
+    before ``s_in`` [m] and, once it commits, rides through to ``s_out``."""
+
+    def __init__(self, stretches: list[Stretch]):
+        self.stretches = sorted(stretches, key=lambda z: z.s_in)
+        self.s_in = min(z.s_in for z in stretches)
+        self.s_out = max(z.s_out for z in stretches)
+        self.committed = False
+
+    @property
+    def obstacles(self) -> tuple[int, ...]:
+        return tuple(sorted({z.obstacle for z in self.stretches}))
+
+    def is_blocked(self, t0: float, t1: float) -> bool:
+        """Whether any obstacle occupies any of the region's stretches in ``[t0, t1]`` [s]."""
+        return any(z.is_blocked(t0, t1) for z in self.stretches)
+
+
+def _occupied(ob, pts: np.ndarray, grow: float, times: np.ndarray) -> np.ndarray:
+    """(len(pts), len(times)) booleans: the obstacle's shape grown by ``grow`` [m] covers the
+    point at that time (a circle's radius grows; a box becomes a rounded box)."""
+    centres = np.array([ob.position(float(t)) for t in times])  # (T, 2)
+    dx = pts[:, None, 0] - centres[None, :, 0]
+    dy = pts[:, None, 1] - centres[None, :, 1]
+    if ob.shape == "circle":
+        return dx * dx + dy * dy < (ob.radius + grow) ** 2
+    w, h = ob.size
+    ex = np.maximum(np.abs(dx) - w / 2.0, 0.0)
+    ey = np.maximum(np.abs(dy) - h / 2.0, 0.0)
+    return ex * ex + ey * ey < grow * grow
+
+
+def crossing_regions(
+    route: RiderRoute,
+    obstacles,
+    grow_m: float,
+    merge_gap_m: float,
+    stretch_m: float = STRETCH_M,
+    dt: float = OCCUPANCY_DT_S,
+) -> list[CrossingRegion]:
+    """Where and when projected obstacles sweep the route, as regions in route order.
+
+    For each obstacle (its known track, speed and phase) the route samples whose distance to
+    the shape, grown by ``grow_m`` (footprint + margin) [m], falls below zero at some time of
+    its period are found, cut into stretches of ``stretch_m`` [m] with their occupancy over the
+    period; stretches of every obstacle that overlap or lie less than ``merge_gap_m`` apart
+    (no room to wait between them) form one :class:`CrossingRegion`.
+    """
+    pts = np.column_stack([route.x, route.y])
+    stretches: list[Stretch] = []
+    for j, ob in enumerate(obstacles):
+        bound = ob.radius if ob.shape == "circle" else 0.5 * math.hypot(*ob.size)
+        track = np.array(ob.track, dtype=float)
+        if ob.motion == "loop":
+            track = np.vstack([track, track[:1]])
+        segs = np.stack([track[:-1], track[1:]], axis=1)
+        near = np.flatnonzero(segment_distances(pts, segs) < bound + grow_m)
+        if len(near) == 0:
+            continue
+        period = ob.period_s
+        times = np.arange(0.0, period, dt)
+        occ = np.zeros((len(near), len(times)), dtype=bool)
+        for k in range(0, len(near), 256):  # in chunks: memory stays small on long stretches
+            occ[k : k + 256] = _occupied(ob, pts[near[k : k + 256]], grow_m, times)
+        hit = occ.any(axis=1)
+        idx = near[hit]
+        occ = occ[hit]
+        if len(idx) == 0:
+            continue
+        runs = np.split(np.arange(len(idx)), np.flatnonzero(np.diff(idx) > 1) + 1)
+        for run in runs:
+            s_run = route.s[idx[run]]
+            edges = np.arange(s_run[0], s_run[-1] + stretch_m, stretch_m)
+            piece = np.clip(np.searchsorted(edges, s_run, side="right") - 1, 0, None)
+            for q in np.unique(piece):
+                rows = run[piece == q]
+                s_lo, s_hi = float(route.s[idx[rows[0]]]), float(route.s[idx[rows[-1]]])
+                stretches.append(Stretch(j, s_lo, s_hi, occ[rows].any(axis=0), dt, period))
+    stretches.sort(key=lambda z: z.s_in)
+    groups: list[list[Stretch]] = []
+    for z in stretches:
+        if groups and z.s_in - max(g.s_out for g in groups[-1]) < merge_gap_m:
+            groups[-1].append(z)
+        else:
+            groups.append([z])
+    return [CrossingRegion(g) for g in groups]

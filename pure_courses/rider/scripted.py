@@ -32,12 +32,18 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
   ``G_z`` the yaw rate per held twist (:data:`YAW_RATE_PER_TWIST`), ``T_lag = T_reaction +
   0.6 T_twist`` and ``K_psi = 0.5 / (G_z (T_reaction + T_twist))`` from the profile; clipped to
   the twist range. ``hold``: the start heading is kept and the route is ridden sideways.
-* **Gap acceptance** for projected obstacles: at reset the route's crossing zone of each
-  obstacle track is found (route within footprint + obstacle size + margin of the track), and
-  when the obstacle occupies it over one period (from the obstacle's path, speed and phase).
-  Within ``commit_distance`` of the zone the rider checks whether the zone stays free from now
-  until it is through it (a dead time, then constant acceleration to cruise, plus a time margin);
-  until it does, it plans to stop ``wait_backoff`` short of the zone, then commits and goes.
+* **Gap acceptance** for projected obstacles, on tracks at any angle to the route: at reset,
+  from each obstacle's known track, speed and phase, the route is cut into stretches of
+  :data:`~pure_courses.rider.route.STRETCH_M` where the obstacle's shape grown by the footprint
+  and ``gap_margin`` can cover the device centre, each with *when* it does over one period;
+  stretches closer than ``merge_gap`` (no room to wait between them) form one region
+  (:func:`~pure_courses.rider.route.crossing_regions`). Within ``commit_distance`` of a region
+  the rider commits only if, leaving now, every stretch stays free from the earliest time it
+  could get there (no dead time, ``gap_fast_accel`` to cruise) to the latest it could be off it
+  (a dead time, then ``gap_accel`` to ``gap_slow_factor`` x the planned speed), with
+  ``gap_time_margin`` either side. Until then it plans to stop ``wait_backoff`` short of the
+  region and holds that point (a position hold that backs out of the region if it has crept
+  in): it never waits on a stretch an obstacle will sweep.
 * **Braking test** (``finish: stop_after_indicator``): lean fully forward to get going, then
   ride the speed loop toward ``1.15 x`` the indicator's threshold so the speed creeps over it;
   when the light turns red lean back to the end of the range of motion (as hard as the body
@@ -74,7 +80,7 @@ import numpy as np
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.profile import RiderProfile
 from pure_courses.rider.registry import register_policy
-from pure_courses.rider.route import RiderRoute, segment_distances
+from pure_courses.rider.route import CrossingRegion, RiderRoute, crossing_regions
 
 __all__ = ["ScriptedGains", "ScriptedPolicy"]
 
@@ -84,7 +90,6 @@ NOMINAL_LEAN_FORWARD_RAD = math.radians(22.0)  # the tuning rider's forward rang
 # Steady yaw rate per held twist under the spin law, nu_z k1z / (nu_z k2z + b_z) ≈ 2.9 (rad/s)/rad
 # for nu_z 0.7-1 (SPEC.md §5.3): what a rider has learnt about spinning the device.
 YAW_RATE_PER_TWIST = 2.9  # [(rad/s) / rad]
-ZONE_DT_S = 0.02  # [s] sampling of a projected obstacle's occupancy of a crossing zone
 
 
 @dataclass(frozen=True)
@@ -123,37 +128,18 @@ class ScriptedGains:
     a_wait_mps2: float = 0.2  # [m/s^2] deceleration planned for a stop before a zone
     wait_reaction_s: float = 0.6  # [s] times speed: distance lost before the device slows
     commit_distance_m: float = 1.5  # [m] decide to cross only this close to the zone
+    merge_gap_m: float = 1.0  # [m] crossing stretches closer than this are one region
+    gap_fast_accel_mps2: float = 1.0  # [m/s^2] the earliest the device could reach a stretch
+    gap_slow_factor: float = 0.85  # of the planned speed: the latest it could leave one
+    gap_slow_floor_mps: float = 0.3  # [m/s] the slow estimate never assumes less
+    hold_gain_per_s: float = 1.5  # [1/s] speed asked per metre past the waiting point
+    back_speed_mps: float = 0.3  # [m/s] most speed asked backwards to get out of a region
     # Braking test
     brake_test_speed_factor: float = 1.15  # ride at this x the indicator threshold
     brake_test_lean_fraction: float = 1.0  # of the forward range, at least, ...
     brake_test_firm_until: float = 0.7  # ... until this x the threshold speed
     abort_decel_mps2: float = 0.6  # [m/s^2] braking assumed when checking the lane ahead
     abort_margin_m: float = 0.3  # [m] brake anyway when the lane left is this near the limit
-
-
-class _Zone:
-    """A stretch ``[s_in, s_out]`` [m] of route that a projected obstacle's track crosses, with
-    the obstacle's occupancy of it over one period, sampled every ``dt`` [s]."""
-
-    def __init__(self, obstacle: int, s_in: float, s_out: float, blocked, dt: float, period: float):
-        self.obstacle = obstacle
-        self.s_in, self.s_out = s_in, s_out
-        self.dt, self.period = dt, period
-        self.n = len(blocked)
-        # Prefix counts over two periods: any occupancy in a window is one subtraction.
-        twice = [bool(b) for b in blocked] * 2
-        self._count = [0]
-        for b in twice:
-            self._count.append(self._count[-1] + b)
-        self.committed = False
-
-    def is_blocked(self, t0: float, t1: float) -> bool:
-        """Whether the obstacle occupies the zone at any time in ``[t0, t1]`` [s]."""
-        k0 = math.floor((t0 % self.period) / self.dt)
-        count = math.ceil((t1 - t0) / self.dt) + 1
-        if count >= self.n:
-            return self._count[self.n] > 0
-        return self._count[k0 + count] - self._count[k0] > 0
 
 
 def _wrap(a: float) -> float:
@@ -219,7 +205,7 @@ class ScriptedPolicy(Policy):
             g.twist_use_fraction * profile.torso.twist_rad * YAW_RATE_PER_TWIST,
         )
         self.plan = self._speed_plan(route, cruise, yaw_rate_max)
-        self.zones = self._zones(route)
+        self.zones = self._regions(route)
         scale = profile.torso.lean_forward_rad / NOMINAL_LEAN_FORWARD_RAD
         self.kp = g.kp_rad_per_mps * scale
         self.ki = g.ki_rad_per_m * scale
@@ -260,38 +246,16 @@ class ScriptedPolicy(Policy):
             v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2.0 * g.a_plan_mps2 * ds))
         return v.tolist()
 
-    def _zones(self, route: RiderRoute) -> list[_Zone]:
+    def _regions(self, route: RiderRoute) -> list[CrossingRegion]:
+        """Where and when the projected obstacles (their known tracks and motion) sweep the
+        route, grown by the footprint and the margin (:func:`crossing_regions`)."""
         g = self.gains
-        zones: list[_Zone] = []
-        pts = np.column_stack([route.x, route.y])
-        for j, ob in enumerate(self.course.projected_obstacles):
-            if ob.shape == "circle":
-                size = ob.radius
-            else:
-                size = 0.5 * math.hypot(*ob.size)
-            reach = self.course.footprint_m + size + g.gap_margin_m
-            track = np.array(ob.track, dtype=float)
-            segs = np.stack([track[:-1], track[1:]], axis=1)
-            near = segment_distances(pts, segs) < reach
-            if not near.any():
-                continue
-            idx = np.flatnonzero(near)
-            # Contiguous runs of samples near the track are separate zones.
-            runs = np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1)
-            period = ob.period_s
-            dt = ZONE_DT_S
-            times = np.arange(0.0, period, dt)
-            centres = np.array([ob.position(float(t)) for t in times])
-            for run in runs:
-                zone_pts = pts[run[0] : run[-1] + 1]
-                zsegs = np.stack([zone_pts[:-1], zone_pts[1:]], axis=1)
-                if len(zsegs) == 0:
-                    zsegs = np.stack([zone_pts, zone_pts], axis=1)
-                blocked = segment_distances(centres, zsegs) < reach
-                zones.append(
-                    _Zone(j, float(route.s[run[0]]), float(route.s[run[-1]]), blocked, dt, period)
-                )
-        return zones
+        return crossing_regions(
+            route,
+            self.course.projected_obstacles,
+            self.course.footprint_m + g.gap_margin_m,
+            g.merge_gap_m,
+        )
 
     # ------------------------------------------------------------------ per tick
     def decide(self, p: Perception) -> tuple[float, float, float]:
@@ -354,26 +318,58 @@ class ScriptedPolicy(Policy):
         ahead = s + speed * g.preview_s
         v = self.plan[self.route.index_at(ahead)]
         self.phase = "ride"
-        for zone in self.zones:
-            if zone.committed or s > zone.s_out:
+        for region in self.zones:
+            if region.committed or s > region.s_out:
                 continue
-            if s >= zone.s_in - g.commit_distance_m and self._gap_ok(p, zone, s, speed):
-                zone.committed = True
+            if s >= region.s_in - g.commit_distance_m and self._gap_ok(p, region, s, speed):
+                region.committed = True
                 continue
-            # Not (yet) clear: plan to stop short of the zone, approaching it gently.
-            stop_at = zone.s_in - g.wait_backoff_m
-            room = max(0.0, stop_at - s - speed * g.wait_reaction_s)
-            v = min(v, math.sqrt(2.0 * g.a_wait_mps2 * room))
-            if s >= stop_at - g.wait_backoff_m:
-                self.phase = "wait"
+            v = min(v, self._hold_before(region, s, speed))
             break
         return v
 
-    def _gap_ok(self, p: Perception, zone: _Zone, s: float, speed: float) -> bool:
-        """Whether the zone stays free from now until the device is through it."""
+    def _hold_before(self, region: CrossingRegion, s: float, speed: float) -> float:
+        """Speed [m/s] that stops the device ``wait_backoff`` short of ``region`` and holds it
+        there: an approach that can still stop, then a position hold that backs out of the
+        region (never waits on it)."""
         g = self.gains
-        t_out = self._time_to_cover(zone.s_out - s, speed, self.cruise)
-        return not zone.is_blocked(p.t, p.t + t_out + g.gap_time_margin_s)
+        stop_at = region.s_in - g.wait_backoff_m
+        room = stop_at - s - speed * g.wait_reaction_s
+        if s >= stop_at - g.wait_backoff_m:
+            self.phase = "wait"
+        if room >= 0.0:
+            return math.sqrt(2.0 * g.a_wait_mps2 * room)
+        return max(-g.back_speed_mps, g.hold_gain_per_s * room)
+
+    def _gap_ok(self, p: Perception, region: CrossingRegion, s: float, speed: float) -> bool:
+        """Whether the device, leaving now, is off every stretch of the region whenever its
+        obstacle sweeps it: each stretch must stay free from the earliest time the device could
+        reach it to the latest it could leave it, with the time margin either side."""
+        g = self.gains
+        i0 = self.route.index_at(s)
+        i1 = self.route.index_at(region.s_out)
+        v_plan = min(self.plan[i0 : i1 + 1], default=self.cruise)
+        v_slow = max(g.gap_slow_floor_mps, g.gap_slow_factor * min(self.cruise, v_plan))
+        v_fast = max(self.cruise, speed)
+        for z in region.stretches:
+            if z.s_out < s:
+                continue
+            t_in = self._time_to_reach(z.s_in - s, speed, v_fast)
+            t_out = self._time_to_cover(z.s_out - s, speed, v_slow)
+            if z.is_blocked(p.t + t_in - g.gap_time_margin_s, p.t + t_out + g.gap_time_margin_s):
+                return False
+        return True
+
+    def _time_to_reach(self, d: float, v0: float, v_max: float) -> float:
+        """Earliest time [s] to travel ``d`` [m] from speed ``v0``: no dead time, accelerating
+        at ``gap_fast_accel`` to ``v_max`` [m/s]."""
+        if d <= 0.0:
+            return 0.0
+        a = self.gains.gap_fast_accel_mps2
+        d_acc = max(0.0, v_max**2 - v0**2) / (2.0 * a)
+        if d <= d_acc:
+            return (math.sqrt(v0**2 + 2.0 * a * d) - v0) / a
+        return max(0.0, v_max - v0) / a + (d - d_acc) / v_max
 
     def _time_to_cover(self, d: float, v0: float, v_max: float) -> float:
         """Conservative time [s] to travel ``d`` [m] from speed ``v0``: a dead time at ``v0``,
