@@ -312,6 +312,7 @@ class RiderRoute:
 
 STRETCH_M = 0.3  # [m] a crossing is cut into stretches this long, each with its own timing
 OCCUPANCY_DT_S = 0.02  # [s] sampling of an obstacle's cycle
+BACK_OUT_M = 1.5  # [m] of the start tangent, behind the start, also checked
 
 
 class Stretch:
@@ -386,7 +387,14 @@ def crossing_regions(
     period; stretches of every obstacle that overlap or lie less than ``merge_gap_m`` apart
     (no room to wait between them) form one :class:`CrossingRegion`.
     """
-    pts = np.column_stack([route.x, route.y])
+    # The route, and its start tangent extended backwards: room to back out to when the start
+    # itself is on a swept stretch (arc lengths there are negative, as project() gives them).
+    back = np.arange(BACK_OUT_M, 0.0, -SAMPLE_SPACING_M)[:, None]
+    tangent = np.array([math.cos(route.heading[0]), math.sin(route.heading[0])])
+    pts = np.vstack(
+        [np.array([route.x[0], route.y[0]]) - back * tangent, np.column_stack([route.x, route.y])]
+    )
+    s_all = np.concatenate([-back[:, 0], route.s])
     stretches: list[Stretch] = []
     for j, ob in enumerate(obstacles):
         bound = ob.radius if ob.shape == "circle" else 0.5 * math.hypot(*ob.size)
@@ -409,12 +417,12 @@ def crossing_regions(
             continue
         runs = np.split(np.arange(len(idx)), np.flatnonzero(np.diff(idx) > 1) + 1)
         for run in runs:
-            s_run = route.s[idx[run]]
+            s_run = s_all[idx[run]]
             edges = np.arange(s_run[0], s_run[-1] + stretch_m, stretch_m)
             piece = np.clip(np.searchsorted(edges, s_run, side="right") - 1, 0, None)
             for q in np.unique(piece):
                 rows = run[piece == q]
-                s_lo, s_hi = float(route.s[idx[rows[0]]]), float(route.s[idx[rows[-1]]])
+                s_lo, s_hi = float(s_all[idx[rows[0]]]), float(s_all[idx[rows[-1]]])
                 stretches.append(Stretch(j, s_lo, s_hi, occ[rows].any(axis=0), dt, period))
     stretches.sort(key=lambda z: z.s_in)
     groups: list[list[Stretch]] = []
