@@ -445,6 +445,7 @@ def _room(rng: random.Random, p: dict[str, Any]) -> _Layout:
                     "edges": "tape" if kind == "rug" else "wall",
                 }
             )
+    lay.description = f"Room {W:.1f} x {L:.1f} m with {len(placed)} pieces of furniture"
     for k in range(1, len(route) - 1):
         a, b = route[k - 1], route[k]
         heading = math.atan2(b[1] - a[1], b[0] - a[0])
