@@ -132,8 +132,8 @@ class ScriptedGains:
     gap_fast_accel_mps2: float = 1.0  # [m/s^2] the earliest the device could reach a stretch
     gap_slow_factor: float = 0.85  # of the planned speed: the latest it could leave one
     gap_slow_floor_mps: float = 0.3  # [m/s] the slow estimate never assumes less
-    hold_gain_per_s: float = 1.5  # [1/s] speed asked per metre past the waiting point
-    back_speed_mps: float = 0.3  # [m/s] most speed asked backwards to get out of a region
+    hold_gain_per_s: float = 2.0  # [1/s] speed asked per metre past the waiting point
+    back_speed_mps: float = 0.5  # [m/s] most speed asked backwards to get out of a region
     # Braking test
     brake_test_speed_factor: float = 1.15  # ride at this x the indicator threshold
     brake_test_lean_fraction: float = 1.0  # of the forward range, at least, ...
