@@ -76,6 +76,9 @@ def _generate(args: argparse.Namespace) -> int:
     except PureCoursesError as err:
         raise PureCoursesError(f"FAMILY: {err}") from None
     if args.params:
+        print(f"{args.family}: {families()[args.family]}")
+        print("(a parameter not given is drawn from its range with the seed; per obstacle for")
+        print(" angle_deg, speed_mps, size_m and shape)")
         for key, spec in specs.items():
             print(f"{key:<14} {spec.describe():<16} {spec.doc}")
         return 0

@@ -755,11 +755,9 @@ def _dedupe(points):
 # --- the registry -------------------------------------------------------------------------------
 
 _OBSTACLES = {
-    "angle_deg": Param(
-        "angle of each track to the route (drawn per obstacle)", 0.0, 90.0, unit="deg"
-    ),
-    "speed_mps": Param("obstacle speed (drawn per obstacle from 0.5-1.7)", 0.3, 1.7, unit="m/s"),
-    "size_m": Param("circle radius or half a box side (drawn per obstacle)", 0.15, 0.4, unit="m"),
+    "angle_deg": Param("angle of each track to the route", 0.0, 90.0, unit="deg"),
+    "speed_mps": Param("obstacle speed (else drawn per obstacle, 0.5-1.7)", 0.3, 1.7, unit="m/s"),
+    "size_m": Param("circle radius or half a box side", 0.15, 0.4, unit="m"),
 }
 
 _FAMILIES: dict[str, _Family] = {
@@ -793,7 +791,7 @@ _FAMILIES: dict[str, _Family] = {
         _turn,
     ),
     "doorway": _Family(
-        "one to three walls with 0.8 m doorways, offset from each other",
+        "one to three walls with 0.8 m doorways, offset",
         {
             "doors": Param("doorways in sequence", 1, 3, integer=True),
             "door_m": Param("clear width of a doorway", 0.8, 1.0, unit="m"),
@@ -803,7 +801,7 @@ _FAMILIES: dict[str, _Family] = {
         _doorway,
     ),
     "room": _Family(
-        "walled room with furniture (boxes, round tables, a taped rug) to ride round",
+        "walled room with furniture (boxes, tables, a taped rug)",
         {
             "furniture": Param("pieces of furniture", 2, 5, integer=True),
             "room_width_m": Param("room width", 4.0, 7.0, unit="m"),
@@ -812,17 +810,17 @@ _FAMILIES: dict[str, _Family] = {
         _room,
     ),
     "crossing": _Family(
-        "1-3 projected obstacles on straight tracks at 0-90 deg to the route, up to 1.7 m/s",
+        "1-3 projected obstacles on tracks at 0-90 deg to the route",
         {
             "obstacles": Param("projected obstacles", 1, 3, integer=True),
             **_OBSTACLES,
-            "shape": Param("obstacle shape (drawn per obstacle)", choices=("circle", "box")),
+            "shape": Param("obstacle shape", choices=("circle", "box")),
             "width_m": Param("taped hallway width", 1.2, 2.0, unit="m"),
         },
         lambda rng, p: _crossing(rng, p, p["_given"]),
     ),
     "crossing-loop": _Family(
-        "1-2 projected obstacles looping round tracks that cross the route at 30-90 deg",
+        "1-2 projected obstacles looping across the route at 30-90 deg",
         {
             "obstacles": Param("projected obstacles", 1, 2, integer=True),
             **_OBSTACLES,
@@ -832,7 +830,7 @@ _FAMILIES: dict[str, _Family] = {
         lambda rng, p: _crossing_loop(rng, p, p["_given"]),
     ),
     "braking": _Family(
-        "braking test: taped lane with a speed light (red above a threshold)",
+        "braking test: taped lane with a speed light",
         {
             "lane_width_m": Param("lane width", 1.8, 3.0, unit="m"),
             "lane_length_m": Param("lane length", 4.5, 6.0, unit="m"),
@@ -841,7 +839,7 @@ _FAMILIES: dict[str, _Family] = {
         _braking,
     ),
     "composite": _Family(
-        "corridor chaining 3-5 pieces: straights, turns, doorways, crossings",
+        "corridor of 3-5 straights, turns, doorways, crossings",
         {
             "pieces": Param("pieces chained", 3, 5, integer=True),
             "width_m": Param("corridor width", 1.0, 1.6, unit="m"),
