@@ -28,9 +28,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "generate",
         help="write generated course files (families of layouts drawn from a seed)",
-        description="Write course YAML drawn from a family of layouts: hallways, S-bends, "
-        "turns, doorways, furnished rooms, projected obstacles crossing at any angle, "
-        "looping obstacles, braking lanes and composites. Every file is valid by construction.",
+        description="Write course YAML drawn from a family of layouts: hallways, S-bends,\n"
+        "turns, doorways, furnished rooms, projected obstacles crossing at any angle,\n"
+        "looping obstacles, braking lanes and composites. Every file is valid by\n"
+        "construction; FILE names are FAMILY-sSEED.yaml.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )

@@ -224,9 +224,9 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "robustness",
         help="the scripted rider over generated courses: completion per family",
-        description="Ride COUNT generated courses of each family (seeds SEED..) with the "
-        "scripted rider and report completion, infractions and times per family, with the "
-        "seeds of the failures.",
+        description="Ride COUNT generated courses of each family (seeds SEED..) with the\n"
+        "scripted rider and report completion, infractions and times per family, with\n"
+        "the seeds of the failures.",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
