@@ -186,7 +186,13 @@ def summary_markdown(summary: list[dict[str, Any]], command: str = "") -> str:
     lines += ["", f"All: {clean}/{total} runs completed without infraction."]
     fails = [(s, seed, why) for s in summary for seed, why in s["failures"]]
     if fails:
-        lines += ["", "Failures (`pure-courses generate FAMILY --seed N` makes the course):", ""]
+        lines += [
+            "",
+            "Failures (`pure-courses generate FAMILY --seed N` writes the course to "
+            "generated/FAMILY-sN.yaml; `pure-courses run generated/FAMILY-sN.yaml --seed N "
+            "--rider R --scheme S` rides it again):",
+            "",
+        ]
         for s, seed, why in fails:
             lines.append(f"- {s['family']} seed {seed} ({s['rider']}, {s['scheme']}): {why}")
     return "\n".join(lines) + "\n"
@@ -213,7 +219,8 @@ examples:
 
 Writes DIR/runs.csv (one row per run) and DIR/summary.md (per family: completion, runs without
 infraction, projected hits, times, and every failing seed); remake a failing course with
-'pure-courses generate FAMILY --seed N' and ride it with 'pure-courses run'.
+'pure-courses generate FAMILY --seed N' and ride it again with 'pure-courses run
+generated/FAMILY-sN.yaml --seed N' (each run's seed is its course's seed).
 """
 
 
@@ -242,7 +249,10 @@ def add_parser(sub) -> None:
     p.add_argument("--scheme", action="append", help="control scheme (repeatable; default: hacs3)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (default: 1)")
     p.add_argument(
-        "--out", default="study-robustness", metavar="DIR", help="output directory (created)"
+        "--out",
+        default="study-robustness",
+        metavar="DIR",
+        help="output directory (created; default: study-robustness)",
     )
     p.set_defaults(func=_run)
 
