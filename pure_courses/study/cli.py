@@ -43,6 +43,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     study.set_defaults(func=lambda args: _print_help(study))
     sub = study.add_subparsers(dest="study_command", metavar="STUDY")
+    from pure_courses.study import robustness
+
+    robustness.add_parser(sub)  # study robustness (generated courses)
     p = sub.add_parser(
         "braking",
         help="optimal braking from 1.4 m/s per scheme and sensitivity (direct collocation)",
@@ -93,9 +96,6 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     p.add_argument("--no-plot", action="store_true", help="skip sweep.png")
     p.add_argument("--quiet", action="store_true", help="print only the summary")
     p.set_defaults(func=run_braking)
-    from pure_courses.study import robustness
-
-    robustness.add_parser(sub)
     return p
 
 
