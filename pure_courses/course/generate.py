@@ -926,7 +926,7 @@ def course_yaml(mapping: dict[str, Any], command: str = "") -> str:
 
 def generated_course(family: str, seed: int, **params: Any):
     """The generated course, validated and built by the course loader (:func:`parse_course`)."""
-    from pure_courses.course.schema import parse_course
+    from pure_courses.course import parse_course  # the loader's public entry point
 
     mapping = generate_course(family, seed, **params)
     text = course_yaml(mapping, _command(family, seed, params))
