@@ -251,3 +251,13 @@ def test_generated_yaml_is_plain_course_yaml():
         "finish",
         "scoring",
     }
+
+
+def test_batch_cli_scores_a_generated_set(tmp_path, capsys):
+    out = tmp_path / "b"
+    argv = ["batch", "--generate", "turn:2:3", "--out", str(out), "--jobs", "1", "--no-progress"]
+    assert main(argv) == 0
+    rows = (out / "results.csv").read_text().splitlines()
+    assert len(rows) == 3
+    assert sorted(p.name for p in (out / "generated").iterdir()) == ["turn-s3.yaml", "turn-s4.yaml"]
+    assert "turn-s3" in capsys.readouterr().out
