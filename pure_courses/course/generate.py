@@ -516,7 +516,7 @@ def _crossing(rng: random.Random, p: dict[str, Any], given: dict[str, Any]) -> _
         plans.append((angle, speed, size, shape))
     lay = _Layout(
         f"{n} projected obstacle(s) on straight tracks at "
-        + ", ".join(f"{a:.0f}°" for a, *_ in plans)
+        + ", ".join(f"{a:.0f}°" + (" (beside)" if a < CROSSING_MIN_DEG else "") for a, *_ in plans)
         + f" to the route, up to {max(s for _, s, *_ in plans):.1f} m/s"
     )
     y = 1.6  # [m] of route before the first crossing stretch (room to stop)
