@@ -145,6 +145,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument(
         "--riders", nargs="+", metavar="PROFILE", help="rider profiles (default: nominal)"
     )
+    b.add_argument(
+        "--generate",
+        action="append",
+        metavar="FAMILY:COUNT[:SEED]",
+        help="add COUNT generated courses of FAMILY from SEED (default 0), written to "
+        "OUT/generated/ (repeatable; see pure-courses generate --list)",
+    )
     b.add_argument("--schemes", metavar="A,B", help="comma-separated schemes (default: hacs3)")
     b.add_argument(
         "--sweep",
@@ -399,15 +406,22 @@ def _batch(args: argparse.Namespace) -> int:
         )
     max_runs = MAX_RUNS if args.max_runs is None else args.max_runs
     if args.spec:
-        if args.courses or args.riders or args.schemes or args.sweep:
+        if args.courses or args.riders or args.schemes or args.sweep or args.generate:
             raise PureCoursesError(
-                "give either SPEC.yaml or --courses/--riders/--schemes/--sweep, not both"
+                "give either SPEC.yaml or --courses/--generate/--riders/--schemes/--sweep, not both"
             )
         spec = load_batch_spec(args.spec)
     else:
         schemes = None if args.schemes is None else [s.strip() for s in args.schemes.split(",")]
         spec = spec_from_options(
-            args.courses, args.riders, schemes, args.sweep, args.seeds, args.policy
+            args.courses,
+            args.riders,
+            schemes,
+            args.sweep,
+            args.seeds,
+            args.policy,
+            generate=args.generate,
+            generated_dir=Path(args.out or "results") / "generated",
         )
     if args.resume and args.out is None:
         raise PureCoursesError("--resume needs --out DIR (the batch to continue)")

@@ -42,6 +42,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
     )
     study.set_defaults(func=lambda args: _print_help(study))
     sub = study.add_subparsers(dest="study_command", metavar="STUDY")
+    from pure_courses.study import robustness
+
+    robustness.add_parser(sub)  # study robustness (generated courses)
     p = sub.add_parser(
         "braking",
         help="optimal braking from 1.4 m/s per scheme and sensitivity (direct collocation)",
