@@ -41,7 +41,6 @@ COMPILED = [
     "pure_courses.world",
     "pure_courses.sim",
     "pure_courses.scoring",
-    "pure_courses.telemetry.framerows",
 ]
 
 

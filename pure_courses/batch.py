@@ -419,6 +419,10 @@ def _local(runs: list[RunSpec], jobs: int, rerun_dir: str | None) -> Iterator[di
         for run in runs:
             yield execute(run, rerun_dir)
         return
+    if rerun_dir:  # import rerun and its first use once here, not in every forked worker
+        from pure_courses.telemetry.rerun import warm_up
+
+        warm_up()
     ctx = mp.get_context("fork")
     pool = ctx.Pool(jobs, initializer=_ignore_sigint, maxtasksperchild=50)
     try:

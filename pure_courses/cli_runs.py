@@ -197,23 +197,31 @@ def _run(args: argparse.Namespace) -> int:
         from pure_courses.rider.record import Recorder
 
         sim.add_observer(Recorder(args.record))
+    rerun_error = None
     if args.rerun:
         from pure_courses.telemetry import attach_rerun
 
-        sink = attach_rerun(sim, args.rerun, name=f"{course.name} · {profile.name} · {args.scheme}")
+        try:
+            sink = attach_rerun(
+                sim, args.rerun, name=f"{course.name} · {profile.name} · {args.scheme}"
+            )
+        except PureCoursesError as err:  # no viewer: the run goes on, reported after its card
+            rerun_error = err
     if args.snapshot:
         from pure_courses.view.render import snapshot_observer
 
         sim.add_observer(snapshot_observer(sim, args.snapshot))
-    if sink is not None and hasattr(sink, "set_score_source"):
-        sink.set_score_source(lambda: keeper.card.to_dict() if keeper.card else None)
     sim.run()
     card = keeper.card
+    if sink is not None:
+        sink.close(card)  # the card goes into the recording
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(card.to_dict(), indent=2) + "\n")
     if not args.quiet:
         print_card(card, Console())
+    if rerun_error is not None:
+        raise PureCoursesError(f"{rerun_error}; the run was not recorded")
     return 0
 
 

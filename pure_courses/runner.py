@@ -107,7 +107,9 @@ def run_once(
 ) -> ScoreCard:
     """Run ``spec`` to its end and return its score card.
 
-    ``setup(sim)`` is called before the run to attach more observers (telemetry, recorder...).
+    ``setup(sim)`` is called before the run to attach more observers (telemetry, recorder...);
+    what it returns, unless ``None``, is called with the score card after the run (a Rerun
+    sink's ``close``: the card goes into the recording).
     """
     course = resolve_course(spec.course)
     profile = load_profile(spec.rider)
@@ -123,8 +125,9 @@ def run_once(
     )
     keeper = ScoreKeeper.for_simulation(sim, {"key": spec.key, "policy": spec.policy})
     sim.add_observer(keeper)
-    if setup is not None:
-        setup(sim)
+    finish = setup(sim) if setup is not None else None
     sim.run()
     assert keeper.card is not None
+    if finish is not None:
+        finish(keeper.card)
     return keeper.card

@@ -4,15 +4,15 @@
   :class:`~pure_courses.sim.Simulation` to ``PATH.rrd``, a spawned viewer (``spawn``, bound to
   127.0.0.1) or a running one (``connect[=ADDR]``).
 * :mod:`~pure_courses.telemetry.entities`: entity paths and the ``sim_time`` timeline.
-* :mod:`~pure_courses.telemetry.blueprint`: the default layout (map, plots by plane, logs).
+* :mod:`~pure_courses.telemetry.blueprint`: the default layout (map fitted to the course, score
+  card beside it, plots by plane, logs).
 * :mod:`~pure_courses.telemetry.properties`: what makes a file explain itself.
 * :mod:`~pure_courses.telemetry.cli`: ``pure-courses replay`` and the ``--rerun`` arguments.
 
-A recording imports only the SDK's native module (``rerun_bindings``,
-:mod:`~pure_courses.telemetry.sdk`) and nanoarrow: the ``rerun`` package's classes (0.25–0.35 s to
-import, with ``pyarrow``) build the blueprint and the static course once, and those are then kept
-on disk (:mod:`~pure_courses.telemetry.prebuilt`). The physics and control core imports none of
-them.
+A recording uses the documented API of rerun-sdk only (``rr.RecordingStream``,
+``rr.send_columns``, ``rerun.blueprint``; the supported versions are in ``pyproject.toml`` and
+``docs/rerun.md``). Nothing here imports ``rerun`` until a sink is made; the physics and control
+core imports none of it.
 """
 
 from __future__ import annotations

@@ -1,49 +1,90 @@
 """The Rerun blueprint of a run: the map, the plots grouped by plane, the logs and the score card.
 
-Layout (left: where the device is and what happened; right: how it got there)::
+Layout (left: where the device is, how the run scored and what happened; right: how it got
+there)::
 
-    +---------------------------+-----------------------------------------+
-    |                           | Speed and command speed [m/s]           |
-    |  Map (top-down 3-D view   +-----------------------------------------+
-    |  of the floor, z up)      | tabs: Sagittal | Frontal | Yaw |        |
-    |                           |       Drivetrain | Contact |            |
-    +---------------------------+       Sensitivities | Score card        |
-    |  Event log                |                                         |
-    +---------------------------+-----------------------------------------+
+    +--------------------+--------+-----------------------------------------+
+    |                    |        | Speed and command speed [m/s]           |
+    |  Map (top-down 3-D | Score  +-----------------------------------------+
+    |  view of the floor,| card   | tabs: Sagittal | Frontal | Yaw |        |
+    |  z up, fitted to   |        |       Drivetrain | Contact |            |
+    |  the course)       |        |       Sensitivities                     |
+    +--------------------+--------+                                         |
+    |  Event log                  |                                         |
+    +-----------------------------+-----------------------------------------+
+
+The map is framed on the course: the camera looks straight down on the centre of the course's
+extent (arena, walls, route, goal) from the height at which that extent, plus a margin, fills the
+map view at the layout's proportions (:func:`map_eye`).
 
 Each plane tab stacks two plots, one unit each: the tilt θ, lean ζ and lean target [deg] above
 the interaction moment τ_p, hip torque τ_R and drivetrain torque τ [N m] (a click on a legend
 entry hides a series); *Yaw* the twist, twist target and heading [deg], the yaw rate [deg/s] and
 the spin torque [N m]; *Drivetrain* the three motor torques against the motor limit; *Contact*
 the wall force and the clearance. Lean otherwise: every view and container is a chunk or two of
-every recording (14 views, 7 containers). Entity paths are those of
+every recording (14 views, 8 containers). Entity paths are those of
 :mod:`pure_courses.telemetry.entities`.
 """
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import rerun.blueprint as rrb
 
 from pure_courses.course import Course
 from pure_courses.telemetry import entities as E
 
-__all__ = ["EYE_HEIGHT_PER_EXTENT", "make_blueprint"]
+__all__ = [
+    "MAP_ASPECT",
+    "MAP_MARGIN",
+    "VIEWER_FOV_Y_DEG",
+    "course_extent",
+    "make_blueprint",
+    "map_eye",
+]
 
-EYE_HEIGHT_PER_EXTENT = 1.25  # camera height over the arena's larger side (top-down view)
+VIEWER_FOV_Y_DEG = 55.0  # the Rerun viewer's vertical field of view of a 3-D view
+MAP_ASPECT = 1.3  # width / height of the map view in this layout (a 16:9 window)
+MAP_MARGIN = 1.08  # the extent plus 8 % fills the view
 
 
 def _plot(origin: str, name: str) -> rrb.TimeSeriesView:
     return rrb.TimeSeriesView(origin=f"/{origin}", name=name)
 
 
-def _map_view(course: Course) -> rrb.Spatial3DView:
-    (x0, y0), (x1, y1) = course.arena.min, course.arena.max
+def course_extent(course: Course) -> tuple[float, float, float, float]:
+    """``(x0, y0, x1, y1)`` [m]: the box around the arena and every line drawn of the course."""
+    from pure_courses.telemetry.course_static import course_lines
+
+    pts = np.concatenate(
+        [
+            np.asarray(points, dtype=np.float64).reshape(-1, 2)
+            for _, points, _, _ in course_lines(course)
+        ]
+    )
+    (x0, y0), (x1, y1) = pts.min(axis=0), pts.max(axis=0)
+    return float(x0), float(y0), float(x1), float(y1)
+
+
+def map_eye(course: Course) -> tuple[list[float], list[float]]:
+    """``(eye position, look target)`` [m] of the top-down map: above the centre of
+    :func:`course_extent`, at the height at which the extent times :data:`MAP_MARGIN` fits a
+    view of :data:`MAP_ASPECT` seen with :data:`VIEWER_FOV_Y_DEG`."""
+    x0, y0, x1, y1 = course_extent(course)
     cx, cy = (x0 + x1) / 2.0, (y0 + y1) / 2.0
-    height = EYE_HEIGHT_PER_EXTENT * max(x1 - x0, y1 - y0, 1.0)
+    half_h = MAP_MARGIN * max((y1 - y0) / 2.0, (x1 - x0) / 2.0 / MAP_ASPECT, 0.5)
+    height = half_h / math.tan(math.radians(VIEWER_FOV_Y_DEG) / 2.0)
+    return [cx, cy, height], [cx, cy, 0.0]
+
+
+def _map_view(course: Course) -> rrb.Spatial3DView:
+    position, target = map_eye(course)
     eye = rrb.EyeControls3D(
         kind=rrb.Eye3DKind.Orbital,
-        position=[cx, cy, height],
-        look_target=[cx, cy, 0.0],
+        position=position,
+        look_target=target,
         eye_up=[0.0, 1.0, 0.0],  # north up on the screen
     )
     return rrb.Spatial3DView(
@@ -75,11 +116,13 @@ def make_blueprint(course: Course) -> rrb.Blueprint:
         _plot(E.DRIVETRAIN, "motor torques and limit [N m]"),
         _plot("plots/contact", "wall force (body frame) [N], clearance [m]"),
         _plot(E.SENSITIVITIES, "sensitivities"),
-        rrb.TextDocumentView(origin=f"/{E.SCORE_CARD}", name="score card"),
     )
     logs = rrb.TextLogView(origin="/log", name="Events (infractions: WARN, falls: ERROR)")
+    card = rrb.TextDocumentView(origin=f"/{E.SCORE_CARD}", name="Score card")
     layout = rrb.Horizontal(
-        rrb.Vertical(_map_view(course), logs, row_shares=[3, 1]),
+        rrb.Vertical(
+            rrb.Horizontal(_map_view(course), card, column_shares=[3, 1]), logs, row_shares=[3, 1]
+        ),
         rrb.Vertical(
             _plot("plots/speed_mps", "speed and command speed [m/s]"), tabs, row_shares=[1, 2]
         ),

@@ -33,6 +33,7 @@ __all__ = [
     "add_parser",
     "add_rerun_argument",
     "batch_rerun_path",
+    "check_rrd",
     "is_rrd",
     "rerun_setup",
     "rerun_target_arg",
@@ -85,20 +86,21 @@ def add_rerun_argument(parser: argparse.ArgumentParser, *, directory: bool = Fal
 
 def rerun_setup(
     target: RerunTarget | str | None, *, name: str | None = None
-) -> Callable[[Any], Any] | None:
+) -> Callable[[Any], Callable[[Any], None]] | None:
     """A ``setup(sim)`` hook that attaches a Rerun sink to ``target`` (``None``: no hook).
 
-    Call it with the simulation after the score keeper is attached, so the card is recorded;
-    the hook returns the :class:`~pure_courses.telemetry.rerun.RerunSink`.
+    The hook returns the sink's :meth:`~pure_courses.telemetry.rerun.RerunSink.close`: call it
+    with the run's score card after the run (``runner.run_once`` does), and the card is in the
+    recording.
     """
     if target is None:
         return None
     parsed = parse_target(target) if isinstance(target, str) else target
 
-    def setup(sim: Any) -> Any:
+    def setup(sim: Any) -> Callable[[Any], None]:
         from pure_courses.telemetry.rerun import attach_rerun
 
-        return attach_rerun(sim, parsed, name=name)
+        return attach_rerun(sim, parsed, name=name).close
 
     return setup
 
@@ -131,6 +133,28 @@ def is_rrd(path: str | Path) -> bool:
             return f.read(len(RRD_MAGIC)) == RRD_MAGIC
     except OSError:
         return p.suffix.lower() == ".rrd"
+
+
+def check_rrd(path: str | Path) -> None:
+    """Read the recordings' list of ``path`` (and its footer); a damaged file is a one-line
+    :class:`PureCoursesError` instead of a viewer that opens on an error."""
+    import warnings
+
+    from rerun.chunk import RrdReader
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "no footer": the read below says what is wrong
+            reader = RrdReader(str(path))
+            recordings = reader.recordings()
+            for _ in reader.stream():
+                pass
+    except (RuntimeError, OSError, ValueError) as err:
+        reason = " ".join(str(err).split())
+        reason = reason.split(f"{path}: ", 1)[-1]
+        raise PureCoursesError(f"{path}: not a readable Rerun recording ({reason})") from None
+    if not recordings:
+        raise PureCoursesError(f"{path}: not a readable Rerun recording (no recording in it)")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -174,6 +198,7 @@ def run_replay(args: argparse.Namespace) -> int:
             )
         from pure_courses.telemetry.viewer import open_in_viewer
 
+        check_rrd(path)
         return open_in_viewer(path)
     return _replay_recording(path, args)
 
@@ -189,11 +214,14 @@ def _replay_recording(path: Path, args: argparse.Namespace) -> int:
     target = args.rerun
     if target is None and not (args.score or args.json):
         target = parse_target("spawn")
+    sink = None
     if target is not None:
         from pure_courses.telemetry.rerun import attach_rerun
 
-        attach_rerun(sim, target, name=f"replay of {path.name}")
+        sink = attach_rerun(sim, target, name=f"replay of {path.name}")
     sim.run(max_time=recording.stop_time_s)  # a run stopped on request ends where it did
+    if sink is not None:
+        sink.close(keeper.card)
     card = keeper.card.to_dict() if keeper.card is not None else {}
     text = json.dumps(card, indent=2, default=str)
     if args.json:

@@ -2,9 +2,7 @@
 
 :func:`log_course` logs, once and static, everything a recording of a course begins with (the
 course's lines, the start arrow, the indicator and projected-obstacle shapes, the device's and
-trail's styles, the series' names and colours). It runs only when that content is built
-(:func:`~pure_courses.telemetry.prebuilt.course_chunks`, once per course, then kept on disk), so
-this is the one module of the recording path that imports ``rerun``'s archetype classes.
+trail's styles, the series' names and colours).
 """
 
 from __future__ import annotations
@@ -68,14 +66,13 @@ def course_lines(course: Course) -> list[tuple[str, Any, RGB, float]]:
 
 
 def log_course(
-    log: Any,
+    log: rr.RecordingStream,
     course: Course,
     footprint_radius: float,
     sens_keys: tuple[str, ...],
 ) -> None:
-    """Everything static a recording of ``course`` begins with, logged (``log.log``) to a
-    :class:`~pure_courses.telemetry.prebuilt.Capture` or an ``rr.RecordingStream``. Few entities: each
-    is a chunk (the SDK's cost, and the footer's, is per chunk)."""
+    """Everything static a recording of ``course`` begins with, logged to ``log``. Few
+    entities: each is a chunk (the SDK's cost, and the footer's, is per chunk)."""
     log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
     lines = course_lines(course)
     start = course.start

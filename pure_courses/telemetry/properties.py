@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import json
 import math
-from functools import cache
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -45,19 +43,11 @@ def _yaml_text(obj: Any) -> str:
     return source if source else yaml.safe_dump(obj.to_dict(), sort_keys=False, allow_unicode=True)
 
 
-@cache
 def _rerun_version() -> str:
-    """The installed rerun-sdk's version, as its native module states it (``rerun_py 0.41.0
-    (...)``; the package metadata lookup costs 1–25 ms, read once either way)."""
-    import rerun_bindings
+    """The installed rerun-sdk's version (``rerun.__version__``)."""
+    import rerun
 
-    words = rerun_bindings.version().split()
-    if len(words) > 1 and words[0] == "rerun_py":
-        return words[1]
-    try:  # pragma: no cover - the native module has always said it so
-        return metadata.version("rerun-sdk")
-    except metadata.PackageNotFoundError:  # pragma: no cover - rerun-sdk is a dependency
-        return "unknown"
+    return rerun.__version__
 
 
 def recording_properties(sim: Any) -> dict[str, dict[str, PropertyValue]]:

@@ -1,19 +1,23 @@
 """Rerun sink: a run's frames to an ``.rrd`` file or a viewer (SPEC.md §11).
 
-:class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`. When it is attached it
-opens a recording (:mod:`~pure_courses.telemetry.sdk`: the SDK's native module, no ``import
-rerun``) with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`) and logs, once and
-static, the course, the recording properties (:mod:`~pure_courses.telemetry.properties`) and the
-series styles; the blueprint and the static course are built once and kept on disk as native
-chunks (:mod:`~pure_courses.telemetry.prebuilt`). During the run it keeps each frame's numbers,
-not the frame (:class:`~pure_courses.telemetry.framerows.FrameRows`, compiled with the hot
-path), and every ``chunk_s`` of simulated time sends the buffered rows as columns: a native chunk
-per entity, with Arrow arrays built from numpy (:mod:`~pure_courses.telemetry.columns`), all of a
-send's chunks handed to the SDK in one call (a ``log`` per step costs ~100 µs and would dominate
-a run). Short chunks for a viewer (:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a
-file (:data:`FILE_CHUNK_S`: every chunk costs the SDK the same per entity, whatever its rows). At
-the end it logs the score card and closes the recording (a file gets its footer). The sink only
-reads frames: it changes nothing in the run.
+:class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`, written on the
+documented API of rerun-sdk only. When it is attached it opens its own ``rr.RecordingStream``
+(never the global one), saves it to a file (``rec.save``) or streams it to a viewer
+(``rec.connect_grpc``), with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`),
+and logs, once and static (``rec.log(..., static=True)``), the course
+(:mod:`~pure_courses.telemetry.course_static`) and the recording properties
+(``rec.send_property``, :mod:`~pure_courses.telemetry.properties`). Each frame's numbers go into
+a flat ``array('d')``; every ``chunk_s`` of simulated time the rows are sent as columns
+(``rr.send_columns`` with ``rr.TimeColumn`` and the archetypes' ``columns()``: one call per
+entity per send, a ``log`` per step would cost ~100 µs each). Short sends for a viewer
+(:data:`LIVE_CHUNK_S`) keep it updating live, long ones for a file (:data:`FILE_CHUNK_S`).
+The sink only reads frames: it changes nothing in the run.
+
+At the end of the run (``on_end``) the rows left are sent; :meth:`RerunSink.close` then takes
+the run's final score card, logs it (a markdown document beside the map, the ``score_card``
+property, the infractions only the card knows) and closes the recording (a file gets its
+footer). Whoever scores the run calls ``close(card)``; a restart, or the interpreter's exit,
+closes a recording without a card.
 
 Entity paths and the timeline are those of :mod:`~pure_courses.telemetry.entities`; times are
 the frames' ``t`` rounded to the nanosecond on the ``sim_time`` duration timeline.
@@ -22,7 +26,7 @@ Cost: ``benchmarks/bench_telemetry.py``, ``benchmarks/RESULTS.md`` (section Tele
 
 >>> from pure_courses.telemetry import attach_rerun                       # doctest: +SKIP
 >>> sink = attach_rerun(sim, "out/run.rrd")                               # doctest: +SKIP
->>> sim.run()                                                             # doctest: +SKIP
+>>> sim.run(); sink.close(keeper.card)                                    # doctest: +SKIP
 """
 
 from __future__ import annotations
@@ -30,17 +34,20 @@ from __future__ import annotations
 import atexit
 import math
 import time
-import uuid
 import weakref
-from collections.abc import Callable, Sequence
+from array import array
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import rerun_bindings as bindings
+import rerun as rr
 
+from pure_courses.errors import PureCoursesError
 from pure_courses.telemetry import columns as C
 from pure_courses.telemetry import entities as E
+from pure_courses.telemetry.blueprint import make_blueprint
+from pure_courses.telemetry.course_static import log_course
 from pure_courses.telemetry.entities import (
     GREEN,
     HEADING_ARROW_M,
@@ -62,36 +69,22 @@ from pure_courses.telemetry.eventlog import (
     level,
     mark_color,
 )
-from pure_courses.telemetry.framerows import FrameRows
-from pure_courses.telemetry.prebuilt import (
-    blueprint_chunks,
-    chunks_of,
-    course_chunks,
-    property_chunks,
-)
 from pure_courses.telemetry.properties import recording_properties, score_card_properties
-from pure_courses.telemetry.sdk import Recording
 from pure_courses.telemetry.viewer import RerunTarget, parse_target, require_viewer, spawn_viewer
 
-__all__ = ["FILE_CHUNK_S", "LIVE_CHUNK_S", "RerunSink", "attach_rerun"]
+__all__ = ["FILE_CHUNK_S", "LIVE_CHUNK_S", "RerunSink", "attach_rerun", "warm_up"]
 
 FILE_CHUNK_S = 30.0  # [s of simulated time] rows per column send, to a file
 LIVE_CHUNK_S = 0.5  # [s] ... to a viewer (it updates at least this often in simulated time)
 MAP_EVERY = 4  # [steps] between logged poses of the device and projections (50 Hz at 200 Hz)
 TRAIL_EVERY = 10  # [steps] between trail points (20 Hz)
 RECENT_EVERY = 20  # [steps] between updates of the open trail piece (10 Hz)
-PIECE_STEPS = 1000  # [steps] per closed trail piece (5 s): one entity (a chunk) each
+PIECE_STEPS = 1000  # [steps] per closed trail piece (5 s): one entity each
 SENS_EVERY = 100  # [steps] between reads of the sensitivities (0.5 s)
 FLUSH_TIMEOUT_S = 10.0  # [s] wait for a viewer to take the last rows
 
-ScoreCardSource = dict[str, Any] | Callable[[], Any] | Any
-
+_NF = len(C.FIELDS)
 _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
-
-_PIECE_STYLE = {  # a closed trail piece's colour and width, sent with its strip
-    C.STRIP_COLORS: C.colors([TRAIL_COLOR]),
-    C.STRIP_RADII: C.partition(C.floats([TRAIL_RADIUS_M]), [1]),
-}
 
 _OPEN: weakref.WeakSet[RerunSink] = weakref.WeakSet()  # recordings not closed yet
 
@@ -104,6 +97,16 @@ def _close_open_recordings() -> None:
             sink.close()
         except Exception:  # at exit, one failing sink must not keep the others open
             pass
+
+
+def _time(stamps_ns: np.ndarray | Sequence[int]) -> rr.TimeColumn:
+    """The ``sim_time`` index of rows at ``stamps_ns`` [ns]."""
+    ns = np.asarray(stamps_ns, dtype=np.int64).astype("timedelta64[ns]")
+    return rr.TimeColumn(E.TIMELINE, duration=ns)
+
+
+def _rows_of(k: int, n: int) -> list[int]:
+    return [k] * n
 
 
 class RerunSink:
@@ -121,18 +124,14 @@ class RerunSink:
     chunk_s : float, optional
         Simulated seconds per column send (default :data:`FILE_CHUNK_S` for a file,
         :data:`LIVE_CHUNK_S` for a viewer).
-    score_card : dict, object with ``to_dict()``, or callable returning one, optional
-        The run's score card, read when the sink closes. Without it, the first observer of
-        ``sim`` with a ready ``card`` (a :class:`~pure_courses.scoring.ScoreKeeper` attached
-        before this sink) is used; :meth:`set_score_card` sets it any time before the sink closes.
 
     Notes
     -----
-    The sink closes its recording at the end of the run (``on_end``). A restart (``on_start``
-    again, or a frame whose step goes back, as after ``sim.reset()``) closes it and begins a new
-    recording; a file target then gets ``NAME-2.rrd``, ``NAME-3.rrd``... (:attr:`paths`). When a
-    run has no end (a window closed), call :meth:`close`; recordings still open when the
-    interpreter exits are closed then.
+    The end of the run (``on_end``) sends the rows left; :meth:`close` with the run's score card
+    finishes the recording. A restart (``on_start`` again, or a frame whose step goes back, as
+    after ``sim.reset()``) closes it and begins a new recording; a file target then gets
+    ``NAME-2.rrd``, ``NAME-3.rrd``... (:attr:`paths`). Recordings still open when the interpreter
+    exits are closed then.
     """
 
     def __init__(
@@ -142,7 +141,6 @@ class RerunSink:
         *,
         name: str | None = None,
         chunk_s: float | None = None,
-        score_card: ScoreCardSource | None = None,
     ):
         self.sim = sim
         self.target = parse_target(target) if isinstance(target, str) else target
@@ -150,12 +148,9 @@ class RerunSink:
         if chunk_s is None:
             chunk_s = LIVE_CHUNK_S if self.target.live else FILE_CHUNK_S
         self.chunk_rows = max(1, round(chunk_s / sim.config.dt))
-        self._frames = FrameRows(self, self.chunk_rows, MAP_EVERY, SENS_EVERY)
-        self.on_frame = self._frames.on_frame  # what the loop calls: no Python frame between
-        self._score_card: ScoreCardSource | None = score_card
         self.paths: list[Path] = []
         self.viewer_pid: int | None = None
-        self._rec: Recording | None = None
+        self._rec: rr.RecordingStream | None = None
         self._track_projected = bool(sim.course.projected_obstacles)
         self._run = 0
         self._begin()
@@ -163,51 +158,67 @@ class RerunSink:
     # ------------------------------------------------------------------ observer protocol
     def on_start(self, sim: Any) -> None:
         """A run begins; after earlier frames (a restart) a new recording begins."""
-        if self._rec is None or self._frames.seen >= 0:
+        if self._rec is None or self._seen >= 0:
             self._restart()
 
-    def on_frame(self, frame: Any) -> None:
-        """Keep the frame's numbers (not the frame); send the chunk when it is
-        full (:meth:`FrameRows.on_frame <pure_courses.telemetry.framerows.FrameRows.on_frame>`,
-        which the loop calls directly). Keeping the frames themselves and reading them in bulk at
-        the send costs the loop more than it saves here: ~2000 live frames per chunk keep the
-        allocator from reusing the memory of the last step's frame, and every step of the loop
-        then runs on cold memory (slalom: +25 ms of the interpreter's CPU in the loop, measured)."""
-        self._frames.on_frame(frame)
+    def on_frame(self, f: Any) -> None:
+        """Keep the frame's numbers (:data:`~pure_courses.telemetry.columns.FIELDS`) and what
+        changed; send the rows when ``chunk_s`` of them are kept."""
+        step = f.step
+        if step <= self._seen:  # the run was reset, or the recording closed
+            self._restart()
+        self._seen = step
+        pf, pl, target, tau_r, tau_p, tau, m, fw = (
+            f.plane_f, f.plane_l, f.target, f.tau_R, f.tau_p, f.tau, f.motors, f.f_wall
+        )  # fmt: skip
+        # fmt: off
+        self._buf.extend((
+            step, f.t, f.x, f.y, f.psi, f.speed, f.speed_cmd, f.psi_dot, f.twist, f.clearance,
+            pf[1], pf[2], pl[1], pl[2], target[0], target[1], target[2],
+            tau_r[0], tau_r[1], tau_p[0], tau_p[1], tau[0], tau[1], tau[2],
+            m[0], m[1], m[2], fw[0], fw[1],
+        ))
+        # fmt: on
+        if f.events:
+            self._events.extend(f.events)
+        red = f.indicator_red
+        if red != self._red:
+            self._red_changes.append((f.t, red))
+            self._red = red
+        if self._track_projected:
+            self._projected_last = f.projected
+            if step % MAP_EVERY == 0:
+                self._projected.append(f.projected)
+        if step >= self._sens_next:
+            self._sens_next = step + SENS_EVERY
+            self._sample_sensitivities(C.ns(f.t))
+        if len(self._buf) >= self._buf_full:
+            self._flush()
 
     def on_end(self, sim: Any, result: Any) -> None:
-        """Send what is left and the score card; close the recording."""
-        self.close()
+        """Send the rows left and close the trail; the recording waits for :meth:`close`."""
+        if self._rec is not None:
+            self._finish_rows()
 
     # ------------------------------------------------------------------ public
     @property
-    def recording(self) -> Recording | None:
+    def recording(self) -> rr.RecordingStream | None:
         """The open recording stream (``None`` once closed)."""
         return self._rec
 
-    def set_score_card(self, card: ScoreCardSource | None) -> None:
-        """Set the score card (a dict, an object with ``to_dict()``, or a callable returning one)."""
-        self._score_card = card
-
-    set_score_source = set_score_card  # the name the run command looks for
-
-    def close(self) -> None:
-        """Send the buffered rows and the score card, then close the recording (idempotent)."""
-        if self._rec is None:
-            return
+    def close(self, score_card: Any = None) -> None:
+        """Log ``score_card`` (the run's :class:`~pure_courses.scoring.ScoreCard`, if any), send
+        what is left and close the recording (idempotent; a file gets its footer)."""
         rec = self._rec
+        if rec is None:
+            return
         try:
-            self._flush()
-            self._close_trail()
-            self._send_sensitivities()
-            self._submit()
-            card = self._resolve_score_card()
-            if card is not None:
-                self._log_score_card(card)
-                self._submit()  # late infractions
+            self._finish_rows()
+            if score_card is not None:
+                self._log_score_card(score_card.to_dict())
         finally:
             self._rec = None
-            self._frames.close()  # a frame after the close begins a new recording
+            self._seen = math.inf  # a frame after the close begins a new recording
             _OPEN.discard(self)
             try:
                 if self.target.live:  # a viewer gets at most FLUSH_TIMEOUT_S to take the rows
@@ -236,74 +247,91 @@ class RerunSink:
 
     def _begin(self) -> None:
         sim, t = self.sim, self.target
-        # No default properties: the start time goes with the name (one chunk, not two).
-        rec = Recording(E.APP_ID, uuid.uuid4())
+        # Its own stream, not the global one; name and start time sent below (one place).
+        rec = rr.RecordingStream(E.APP_ID, send_properties=False)
         start_ns = time.time_ns()
+        blueprint = make_blueprint(sim.course)
         if t.kind == "file":
             path = self._file_path()
-            rec.save(path)
+            try:
+                rec.save(path, default_blueprint=blueprint)
+            except RuntimeError as err:  # the SDK: "Failed to create file: ..."
+                reason = str(err).split(": ", 1)[-1].split(", path:")[0]
+                raise PureCoursesError(f"{path}: cannot write the recording ({reason})") from None
             self.paths.append(path)
         else:
             if t.kind == "spawn" and self._run == 0:
                 self.viewer_pid = spawn_viewer(t.port)
             else:
                 require_viewer(t.url)
-            rec.connect_grpc(t.url)
-        # What ``default_blueprint=`` of save/connect_grpc does (the app's default blueprint, not
-        # the active one), without waiting for the sink to take the blueprint.
-        rec.send_blueprint(blueprint_chunks(sim.course), make_default=True)
+            rec.connect_grpc(t.url, default_blueprint=blueprint)
         self._rec = rec
         _OPEN.add(self)
-        self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
-        red = tuple(False for _ in sim.course.indicators)
-        self._frames.begin(red, self._track_projected, bool(self._sens_keys))
-        self._pending: list[Any] = []  # native chunks not handed to the SDK yet
-        self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
-        self._sens_last: tuple[int, list[float]] | None = None  # the last sample
-        self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row sent
-        self._piece = 0
-        self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
-        self._marks: list[tuple[float, float, RGB, str]] = []
         name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"
         rec.send_recording_start_time_nanos(start_ns)
         rec.send_recording_name(name if self._run == 0 else f"{name} · run {self._run + 1}")
-        # The properties and the static course (prebuilt once per course), in one call.
+        for prop, fields in recording_properties(sim).items():
+            rec.send_property(prop, rr.AnyValues(**fields))
+        self._sens_keys = tuple(sorted(sim.loop.sensitivities()))
         radius = float(sim.loop.params.footprint_radius_m)
-        static = course_chunks(sim.course, radius, self._sens_keys)
-        self._color_state: list[bool | None] = [None] * len(red)  # as last logged
-        self._send_indicator_colors([(0.0, red)])
-        rec.send_chunks([*property_chunks(recording_properties(sim)), *static, *self._pending])
-        self._pending = []
+        log_course(rec, sim.course, radius, self._sens_keys)
+        # What the frames fill, and the state of what is sent at changes only.
+        self._seen = -1.0  # step of the last frame (inf once the recording is closed)
+        self._buf = array("d")
+        self._buf_full = self.chunk_rows * _NF
+        self._events: list[Any] = []
+        self._red = tuple(False for _ in sim.course.indicators)
+        self._red_changes: list[tuple[float, tuple[bool, ...]]] = []
+        self._projected: list[Any] = []  # projected obstacles every MAP_EVERY steps
+        self._projected_last: Any = None  # ... and in the last frame
+        self._sens_next = 0.0 if self._sens_keys else math.inf  # step of the next sample
+        self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
+        self._sens_last: tuple[int, list[float]] | None = None  # the last sample
+        self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row
+        self._piece = 0
+        self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
+        self._marks: list[tuple[float, float, RGB, str]] = []
+        self._color_state: list[bool | None] = [None] * len(self._red)  # as last logged
+        self._send_indicator_colors([(0.0, self._red)])
+        self._ended = False
 
-    # ------------------------------------------------------------------ chunks
-    def _send(self, entity: str, times: C.Array, components: dict[Any, C.Array]) -> None:
-        """One chunk of ``entity``: rows at ``times`` (``sim_time``), ``{descriptor: column}``
-        (what ``send_columns`` sends, without its per-call conversion); handed to the SDK with
-        the others of its send (:meth:`_submit`)."""
-        self._pending.append(
-            bindings.ChunkInternal.from_columns(entity, {E.TIMELINE: times}, components)
-        )
+    # ------------------------------------------------------------------ sends
+    def _columns(self, entity: str, stamps_ns: Any, columns: Any) -> None:
+        assert self._rec is not None
+        self._rec.send_columns(entity, indexes=[_time(stamps_ns)], columns=columns)
 
-    def _submit(self) -> None:
-        """Hand the chunks of this send to the SDK, in one call."""
-        if self._pending and self._rec is not None:
-            self._rec.send_chunks(self._pending)
-        self._pending = []
+    def _finish_rows(self) -> None:
+        """The end of a run: every row kept, the trail closed, the sensitivities."""
+        if self._ended:
+            return
+        self._ended = True
+        self._flush()
+        self._close_trail()
+        self._send_sensitivities()
 
     def _flush(self) -> None:
-        """Send the chunk: every buffered row, as columns, a native chunk per entity."""
-        a, events, red_changes, projected = self._frames.take()
-        if not len(a) or self._rec is None:
+        """Send every kept row, as columns: one ``send_columns`` per entity."""
+        buf, events, red_changes, projected = (
+            self._buf, self._events, self._red_changes, self._projected
+        )  # fmt: skip
+        self._buf, self._events, self._red_changes, self._projected = array("d"), [], [], []
+        if not buf or self._rec is None:
             return
+        a = np.frombuffer(buf, dtype=np.float64).reshape(-1, _NF)
+        n = len(a)
         ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
-        times = C.times(ns)
         for s in C.SERIES:
-            self._send(s.path, times, {C.SCALARS: C.scalars(a[:, s.index] * s.scale)})
+            values = a[:, s.index] * s.scale
+            self._columns(s.path, ns, rr.Scalars.columns(scalars=values).partition(
+                _rows_of(len(s.index), n)
+            ))  # fmt: skip
         limit = float(self.sim.loop.wheels.limit_nm)
-        motors = np.empty((len(a), 5))
+        motors = np.empty((n, 5))
         motors[:, :3] = a[:, C.MOTORS.index]
         motors[:, 3], motors[:, 4] = limit, -limit
-        self._send(C.MOTORS.path, times, {C.SCALARS: C.scalars(motors)})
+        self._columns(
+            C.MOTORS.path, ns, rr.Scalars.columns(scalars=motors).partition(_rows_of(5, n))
+        )
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns, projected)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
@@ -314,34 +342,37 @@ class RerunSink:
         if red_changes:
             self._send_indicator_colors(red_changes)
         self._last_pose = (int(ns[-1]), float(a[-1, _X]), float(a[-1, _Y]))
-        self._submit()
 
     def _send_map(
         self, a: np.ndarray, steps: np.ndarray, ns: np.ndarray, projected: list[Any]
     ) -> None:
         """Footprint, heading, clearance and projected obstacles every MAP_EVERY steps, and the
-        chunk's last pose (so the run's final position is in)."""
+        send's last pose (so the run's final position is in)."""
         on_grid = steps % MAP_EVERY == 0
         k = np.flatnonzero(on_grid)
         if not on_grid[-1]:
             k = np.append(k, len(a) - 1)
-        times = C.times(ns[k])
+        t = ns[k]
         xyz = np.column_stack([a[k, _X], a[k, _Y], np.full(len(k), Z_DEVICE)])
-        centers = C.vec3s(xyz)
         psi = a[k, _PSI]
         arrow = HEADING_ARROW_M * np.column_stack([np.cos(psi), np.sin(psi), np.zeros(len(k))])
-        device = {C.ELLIPSOID_CENTERS: centers, C.ARROW_ORIGINS: centers}
-        self._send(E.DEVICE, times, {**device, C.ARROW_VECTORS: C.vec3s(arrow)})
-        clearance = C.CLEARANCE
-        self._send(clearance.path, times, {C.SCALARS: C.scalars(a[np.ix_(k, clearance.index)])})
+        self._columns(
+            E.DEVICE,
+            t,
+            [
+                *rr.Ellipsoids3D.columns(centers=xyz),
+                *rr.Arrows3D.columns(origins=xyz, vectors=arrow),
+            ],
+        )
+        self._columns(C.CLEARANCE.path, t, rr.Scalars.columns(scalars=a[k, C.COLUMN["clearance"]]))
         if not self._track_projected:
             return
-        positions = projected + ([] if on_grid[-1] else [self._frames.projected_last])
+        positions = projected + ([] if on_grid[-1] else [self._projected_last])
         p = np.array(positions, dtype=np.float64)  # (rows, obstacle, 2)
         for i, ob in enumerate(self.sim.course.projected_obstacles):
-            xyz = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])
-            desc = C.ELLIPSOID_CENTERS if ob.shape == "circle" else C.BOX_CENTERS
-            self._send(E.projected_entity(i), times, {desc: C.vec3s(xyz)})
+            centers = np.column_stack([p[:, i], np.full(len(p), Z_PROJECTED)])
+            shape = rr.Ellipsoids3D if ob.shape == "circle" else rr.Boxes3D
+            self._columns(E.projected_entity(i), t, shape.columns(centers=centers))
 
     def _trail(self, steps: np.ndarray, ns: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
         """Trail points every TRAIL_EVERY steps; a closed piece (an entity of its own) every
@@ -352,21 +383,23 @@ class RerunSink:
         new = np.column_stack([x[j], y[j], np.full(j.size, Z_TRAIL)])
         points = np.concatenate([self._open, new])
         sample_steps, sample_ns, base = steps[j], ns[j], len(self._open)
-        start, rows, ranges = 0, [], []
+        start, rows, strips = 0, [], []
         for q in np.flatnonzero(sample_steps % RECENT_EVERY == 0):
             end = base + int(q) + 1  # points[start:end] is the open piece up to this sample
             if sample_steps[q] % PIECE_STEPS == 0 and end - start > 1:
                 self._send_piece(points[start:end], int(sample_ns[q]))
                 start = end - 1  # the next piece starts where this one ends
             rows.append(int(sample_ns[q]))
-            ranges.append((start, end))
+            strips.append(points[start:end])
         self._open = points[start:]
         if rows:
-            self._send(E.TRAIL_RECENT, C.times(rows), {C.STRIPS: C.strips(points, ranges)})
+            self._columns(E.TRAIL_RECENT, rows, rr.LineStrips3D.columns(strips=strips))
 
     def _send_piece(self, points: np.ndarray, t_ns: int) -> None:
-        strip = {C.STRIPS: C.strips(points, [(0, len(points))]), **_PIECE_STYLE}
-        self._send(E.trail_piece_entity(self._piece), C.times([t_ns]), strip)
+        strip = rr.LineStrips3D.columns(
+            strips=[points], colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]
+        )
+        self._columns(E.trail_piece_entity(self._piece), [t_ns], strip)
         self._piece += 1
 
     def _close_trail(self) -> None:
@@ -382,14 +415,14 @@ class RerunSink:
         )
         if len(points) > 1:
             self._send_piece(points, t_ns)
-            self._send(E.TRAIL_RECENT, C.times([t_ns]), {C.STRIPS: C.strips(end, [(0, 1)])})
+            self._columns(E.TRAIL_RECENT, [t_ns], rr.LineStrips3D.columns(strips=[end]))
         self._open = end
 
     def _sample_sensitivities(self, t_ns: int, end: bool = False) -> None:
         """The scheme's sensitivities (they change seldom: practice keys), read every
         :data:`SENS_EVERY` steps: a row where they change (with the old values at the sample
-        before, so the plot steps), and at the end of each chunk; a viewer gets them with each
-        chunk, a file with the last (one chunk, not one per send)."""
+        before, so the plot steps), and at the end of each send; a viewer gets them with each
+        send, a file with the last."""
         sens = self.sim.loop.sensitivities()
         row = [float(sens.get(k, math.nan)) for k in self._sens_keys]
         rows, last = self._sens_rows, self._sens_last
@@ -407,24 +440,24 @@ class RerunSink:
 
     def _send_sensitivities(self) -> None:
         rows, self._sens_rows = self._sens_rows, []
-        if rows:
+        if rows and self._rec is not None:
             values = np.array([r for _, r in rows], dtype=np.float64)
-            self._send(
-                E.SENSITIVITIES, C.times([t for t, _ in rows]), {C.SCALARS: C.scalars(values)}
+            columns = rr.Scalars.columns(scalars=values).partition(
+                _rows_of(len(self._sens_keys), len(rows))
             )
+            self._columns(E.SENSITIVITIES, [t for t, _ in rows], columns)
 
     def _log_events(self, events: Sequence[Any]) -> None:
         infractions = [e for e in events if is_infraction(e.kind)]
         others = [e for e in events if not is_infraction(e.kind)]
         for entity, group in ((E.LOG_INFRACTIONS, infractions), (E.LOG_EVENTS, others)):
             if group:
-                self._send(
+                self._columns(
                     entity,
-                    C.times([C.ns(e.t) for e in group]),
-                    {
-                        C.TEXT: C.texts([event_text(e) for e in group]),
-                        C.LEVEL: C.texts([level(e.kind) for e in group]),
-                    },
+                    [C.ns(e.t) for e in group],
+                    rr.TextLog.columns(
+                        text=[event_text(e) for e in group], level=[level(e.kind) for e in group]
+                    ),
                 )
         marked = [e for e in events if e.kind not in QUIET_KINDS]
         if not marked:
@@ -435,25 +468,16 @@ class RerunSink:
             rows.append(C.ns(e.t))
             lengths.append(len(self._marks))
         marks = [m for n in lengths for m in self._marks[:n]]  # row r: every mark up to event r
-        positions = C.xyz([(m[0], m[1]) for m in marks], Z_MARKS)
-        self._send(
-            E.EVENT_MARKS,
-            C.times(rows),
-            {
-                C.POINT_POSITIONS: C.partition(C.vec3(positions), lengths),
-                C.POINT_COLORS: C.partition(C.color_values([m[2] for m in marks]), lengths),
-                C.POINT_LABELS: C.partition(C.strings([m[3] for m in marks]), lengths),
-            },
-        )
+        columns = rr.Points3D.columns(
+            positions=C.xyz([(m[0], m[1]) for m in marks], Z_MARKS),
+            colors=[m[2] for m in marks],
+            labels=[m[3] for m in marks],
+        ).partition(lengths)
+        self._columns(E.EVENT_MARKS, rows, columns)
 
     def _send_indicator_colors(self, changes: list[tuple[float, tuple[bool, ...]]]) -> None:
-        for chunk in self._indicator_colors(changes):
-            self._send(*chunk)
-
-    def _indicator_colors(self, changes: list[tuple[float, tuple[bool, ...]]]) -> list[tuple]:
-        """A colour row where an indicator's state changes (``changes`` are ``(t [s], states)``):
-        the chunks ``(entity, times, components)`` to send."""
-        chunks = []
+        """A colour row where an indicator's state changes (``changes`` are ``(t [s],
+        states)``)."""
         for i, shown in enumerate(self._color_state):
             rows = []
             for t, state in changes:
@@ -462,38 +486,22 @@ class RerunSink:
                     rows.append((C.ns(t), shown))
             self._color_state[i] = shown
             if rows:
-                chunks.append(
-                    (
-                        E.indicator_entity(i),
-                        C.times([n for n, _ in rows]),
-                        {C.ELLIPSOID_COLORS: C.colors([RED if red else GREEN for _, red in rows])},
-                    )
+                colors = [RED if red else GREEN for _, red in rows]
+                self._columns(
+                    E.indicator_entity(i),
+                    [n for n, _ in rows],
+                    rr.Ellipsoids3D.columns(colors=colors),
                 )
-        return chunks
 
     # ------------------------------------------------------------------ the end
-    def _resolve_score_card(self) -> dict[str, Any] | None:
-        card = self._score_card
-        if callable(card) and not hasattr(card, "to_dict"):
-            card = card()
-        if card is None:
-            for ob in self.sim.observers:
-                ready = getattr(ob, "card", None)
-                if ready is not None and hasattr(ready, "to_dict"):
-                    card = ready
-                    break
-        if card is not None and hasattr(card, "to_dict"):
-            card = card.to_dict()
-        return card
-
     def _log_score_card(self, card: dict[str, Any]) -> None:
         assert self._rec is not None
-        doc = {
-            C.DOCUMENT_TEXT: C.texts([card_markdown(card)]),  # one row each
-            C.DOCUMENT_MEDIA_TYPE: C.texts(["text/markdown"]),
-        }
-        chunks = property_chunks({"score_card": score_card_properties(card)})
-        self._rec.send_chunks([*chunks, *chunks_of([(E.SCORE_CARD, doc, True)])])
+        self._rec.send_property("score_card", rr.AnyValues(**score_card_properties(card)))
+        self._rec.log(
+            E.SCORE_CARD,
+            rr.TextDocument(card_markdown(card), media_type=rr.MediaType.MARKDOWN),
+            static=True,
+        )
         # Infractions only the card knows (missed checkpoints) join the log and the map.
         late = late_infractions(card)
         if late:
@@ -506,12 +514,11 @@ def attach_rerun(
     *,
     name: str | None = None,
     chunk_s: float | None = None,
-    score_card: ScoreCardSource | None = None,
 ) -> RerunSink:
     """Record ``sim`` to ``target`` (``PATH.rrd``, ``spawn`` or ``connect[=ADDR]``).
 
-    Creates a :class:`RerunSink`, registers it with ``sim.add_observer`` and returns it. Attach it
-    after the score keeper, or pass ``score_card``, for the card to be in the recording.
+    Creates a :class:`RerunSink`, registers it with ``sim.add_observer`` and returns it; call
+    its :meth:`~RerunSink.close` with the score card after the run.
 
     Parameters
     ----------
@@ -523,8 +530,6 @@ def attach_rerun(
         Recording name (default ``course · rider · scheme``).
     chunk_s : float, optional
         Simulated seconds per column send (default by target).
-    score_card : optional
-        See :class:`RerunSink`.
 
     Returns
     -------
@@ -533,8 +538,27 @@ def attach_rerun(
     Raises
     ------
     PureCoursesError
-        A malformed target, a missing directory, or a viewer that could not be started.
+        A malformed target, a file that cannot be written, no viewer listening at a
+        ``connect`` address, or a viewer that could not be started.
     """
-    sink = RerunSink(sim, target, name=name, chunk_s=chunk_s, score_card=score_card)
+    sink = RerunSink(sim, target, name=name, chunk_s=chunk_s)
     sim.add_observer(sink)
     return sink
+
+
+def warm_up() -> None:
+    """Pay the SDK's first-use cost in this process (a recording in memory with a blueprint,
+    a static log and a column send): ``batch`` calls it once before its workers fork, so each
+    run's recording costs only itself."""
+    from pure_courses.course import load_course
+    from pure_courses.paths import courses_dir
+
+    rec = rr.RecordingStream(E.APP_ID, send_properties=False)
+    rec.memory_recording()
+    course = load_course(courses_dir() / "braking.yaml")
+    rec.send_blueprint(make_blueprint(course), make_active=False, make_default=True)
+    log_course(rec, course, 0.2, ())
+    rec.send_columns(
+        E.SPEED, indexes=[_time([0, 5_000_000])], columns=rr.Scalars.columns(scalars=[0.0, 0.0])
+    )
+    rec.disconnect()

@@ -122,14 +122,12 @@ def run_practice(args: argparse.Namespace) -> int:
 
         sim.add_observer(Recorder(args.record))
         session.recording = True
+    sink = None
     if args.rerun:
         from pure_courses.telemetry import attach_rerun
 
-        attach_rerun(
-            sim,
-            args.rerun,
-            name=f"practice · {course.name} · {profile.name}",
-            score_card=lambda: session.keeper.card,  # scored before the sink closes
-        )
-    session.run()
+        sink = attach_rerun(sim, args.rerun, name=f"practice · {course.name} · {profile.name}")
+    card = session.run()
+    if sink is not None:
+        sink.close(card)  # the last attempt's card goes into its recording
     return 0

@@ -119,32 +119,23 @@ class RecordedRun:
     contents: RrdContents
 
 
-def _score_card(sim: Simulation) -> Any:
-    try:
-        from pure_courses.scoring import ScoreKeeper
-    except ImportError:  # the lead's scoring module: fall back to a hand-made card
-        return None
-    keeper = ScoreKeeper.for_simulation(sim)
-    sim.add_observer(keeper)
-    return keeper
-
-
 @pytest.fixture(scope="session")
 def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> RecordedRun:
+    from pure_courses.scoring import ScoreKeeper
     from pure_courses.telemetry import attach_rerun
 
     path = tmp_path_factory.mktemp("rrd") / "braking.rrd"
     sim = braking_simulation()
     log = FrameLog()
     sim.add_observer(log)
-    keeper = _score_card(sim)
-    fallback = {"completed": True, "reason": "stopped", "score": 42.0, "time_s": 1.0,
-                "infractions": [], "metrics": {}}  # fmt: skip
-    sink = attach_rerun(sim, str(path), score_card=None if keeper is not None else fallback)
+    keeper = ScoreKeeper.for_simulation(sim)
+    sim.add_observer(keeper)
+    sink = attach_rerun(sim, str(path))
     result = sim.run()
-    assert sink.recording is None, "the sink closes its recording at the end of the run"
-    card = keeper.card.to_dict() if keeper is not None else fallback
-    card = json.loads(json.dumps(card))
+    assert sink.recording is not None, "the recording waits for the score card"
+    sink.close(keeper.card)
+    assert sink.recording is None
+    card = json.loads(json.dumps(keeper.card.to_dict()))
     return RecordedRun(sim, result, log.frames, path, card, read_rrd(path))
 
 

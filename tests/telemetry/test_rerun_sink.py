@@ -300,6 +300,7 @@ def test_restart_begins_a_new_recording(tmp_path):
     sim.run(max_time=0.5)
     sim.reset()
     sim.run(max_time=0.3)
+    sink.close()
     assert [p.name for p in sink.paths] == ["practice.rrd", "practice-2.rrd"]
     first, second = (read_rrd(p) for p in sink.paths)
     t1, _ = first.rows(f"/{E.SPEED}", "Scalars:scalars")
@@ -321,7 +322,9 @@ def test_a_reset_without_on_start_is_seen_from_the_steps(tmp_path):
     assert counts == [50, 30]
 
 
-def test_score_card_from_a_callable_and_late_infractions(tmp_path):
+def test_the_score_card_passed_at_the_end_and_late_infractions(tmp_path):
+    from pure_courses.scoring import Infraction, ScoreCard
+
     card = {
         "completed": False,
         "reason": "request",
@@ -333,12 +336,21 @@ def test_score_card_from_a_callable_and_late_infractions(tmp_path):
             {"kind": "missed_checkpoint", "t": 0.2, "x": 2.2, "y": 3.0, "detail": "gate 0"}
         ],
     }
+    score_card = ScoreCard(
+        **{k: v for k, v in card.items() if k != "infractions"},
+        infractions=[Infraction(**i) for i in card["infractions"]],
+    )
     sim = braking_simulation()
-    attach_rerun(sim, str(tmp_path / "card.rrd"), score_card=lambda: card)
+    sink = attach_rerun(sim, str(tmp_path / "card.rrd"))
     sim.run(max_time=0.2)
+    sink.close(score_card)
+    sink.close(score_card)  # once closed, closed
     path = tmp_path / "card.rrd"
     props = read_properties(path)
-    assert json.loads(props["score_card"]["json"]) == card
+    assert json.loads(props["score_card"]["json"]) == {
+        **card,
+        "infractions": [{**card["infractions"][0], "value": 0.0}],
+    }
     assert props["score_card"]["score"] == 81.0
     contents = read_rrd(path)
     _, texts = contents.rows(f"/{E.LOG_INFRACTIONS}", "TextLog:text", True)
@@ -412,3 +424,54 @@ def test_a_sensitivity_change_is_placed_within_half_a_second(tmp_path):
     assert 1.5e9 <= times[change] <= 2.0e9 + 1  # read every 0.5 s
     assert times[change - 1] >= times[change] - 0.5e9 - 1  # the old value up to the sample before
     assert times[-1] == _ns(sim.t)
+
+
+@pytest.mark.parametrize("chunk_s", [0.3, 1.0])
+def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
+    """Rows sent in many chunks during the run, or in one at the end, are the same rows."""
+    runs = {}
+    for label, seconds in (("one", 100.0), ("many", chunk_s)):
+        sim = braking_simulation()
+        sink = attach_rerun(sim, str(tmp_path / f"{label}.rrd"), chunk_s=seconds)
+        sim.run()
+        sink.close()
+        runs[label] = read_rrd(tmp_path / f"{label}.rrd")
+    one, many = runs["one"], runs["many"]
+    for c in (one, many):
+        c.static.pop("/__properties")
+    assert one.static == many.static
+    assert set(one.temporal) == set(many.temporal)
+    assert any(e.startswith(f"/{E.TRAIL}/") for e in one.temporal)
+    for entity, data in one.temporal.items():
+        for component in data:
+            if component == "sim_time":
+                continue
+            t1, v1 = one.rows(entity, component)
+            t2, v2 = many.rows(entity, component)
+            if entity.startswith("/plots/") and entity != f"/{E.CLEARANCE}":
+                sparse = entity == f"/{E.SENSITIVITIES}"
+                if not sparse:  # a row per step, whatever the chunks
+                    np.testing.assert_array_equal(t1, t2)
+                    assert v1 == v2, (entity, component)
+                    continue
+            # Poses and sparse series add a row at the end of each chunk: the same rows and more.
+            later = dict(zip(t2.tolist(), v2, strict=True))
+            assert set(t1.tolist()) <= set(later), (entity, component)
+            assert [later[t] for t in t1.tolist()] == v1, (entity, component)
+
+
+def test_the_sdk_version_property_is_the_installed_packages(recorded_run):
+    from importlib import metadata
+
+    import rerun as rr
+
+    version = read_properties(recorded_run.path)["run"]["rerun_version"]
+    assert version == metadata.version("rerun-sdk") == rr.__version__
+
+
+def test_an_unwritable_file_is_a_one_line_error(tmp_path):
+    (tmp_path / "taken.rrd").mkdir()  # a directory where the file would go
+    sim = braking_simulation()
+    with pytest.raises(PureCoursesError, match=r"taken\.rrd: cannot write the recording \("):
+        attach_rerun(sim, str(tmp_path / "taken.rrd"))
+    assert sim.observers == []

@@ -156,8 +156,9 @@ def test_a_run_streams_to_a_listening_rerun(tmp_path, rerun_cli_env):
                     raise
                 time.sleep(0.1)
         live = braking_simulation()
-        attach_rerun(live, f"connect={port}")
+        sink = attach_rerun(live, f"connect={port}")
         result = live.run()
+        sink.close()
         size, still = -1, 0
         while still < 5 and time.monotonic() < deadline + 30:  # the file stops growing
             time.sleep(0.1)
@@ -167,8 +168,9 @@ def test_a_run_streams_to_a_listening_rerun(tmp_path, rerun_cli_env):
         receiver.send_signal(signal.SIGINT)
         receiver.wait(timeout=30)
     saved = braking_simulation()
-    attach_rerun(saved, str(tmp_path / "saved.rrd"))
+    sink = attach_rerun(saved, str(tmp_path / "saved.rrd"))
     assert saved.run().t == result.t
+    sink.close()
     got, want = read_rrd(received), read_rrd(tmp_path / "saved.rrd")
     for c in (got, want):
         c.static.pop("/__properties")  # start times

@@ -96,11 +96,15 @@ def test_rerun_setup_attaches_a_sink(tmp_path):
     from .conftest import braking_simulation
 
     assert tcli.rerun_setup(None) is None
+    from pure_courses.telemetry.rerun import RerunSink
+
     setup = tcli.rerun_setup(str(tmp_path / "x.rrd"), name="test run")
     sim = braking_simulation()
-    sink = setup(sim)
-    assert sim.observers == [sink]
+    close = setup(sim)
+    (sink,) = sim.observers
+    assert isinstance(sink, RerunSink) and close == sink.close  # the hook's "finish"
     sim.run(max_time=0.1)
+    close(None)
     assert read_properties(tmp_path / "x.rrd")[""]["RecordingInfo:name"] == "test run"
 
 
