@@ -46,7 +46,7 @@ __all__ = [
 ]
 
 VIEWER_FOV_Y_DEG = 55.0  # the Rerun viewer's vertical field of view of a 3-D view
-MAP_ASPECT = 1.3  # width / height of the map view in this layout (a 16:9 window)
+MAP_ASPECT = 1.1  # width / height of the map view in this layout (a 16:9 window)
 MAP_MARGIN = 1.08  # the extent plus 8 % fills the view
 
 
@@ -121,12 +121,18 @@ def make_blueprint(course: Course) -> rrb.Blueprint:
     card = rrb.TextDocumentView(origin=f"/{E.SCORE_CARD}", name="Score card")
     layout = rrb.Horizontal(
         rrb.Vertical(
-            rrb.Horizontal(_map_view(course), card, column_shares=[3, 1]), logs, row_shares=[3, 1]
+            rrb.Horizontal(_map_view(course), card, column_shares=[2, 1]), logs, row_shares=[3, 1]
         ),
         rrb.Vertical(
             _plot("plots/speed_mps", "speed and command speed [m/s]"), tabs, row_shares=[1, 2]
         ),
         column_shares=[3, 2],
     )
-    # No TimePanel: ``sim_time`` is the recording's only timeline, the one the viewer selects.
-    return rrb.Blueprint(layout, auto_views=False, collapse_panels=False)
+    # The side panels start collapsed (room for the views); the time panel shows its controls.
+    return rrb.Blueprint(
+        layout,
+        rrb.BlueprintPanel(state="collapsed"),
+        rrb.SelectionPanel(state="collapsed"),
+        rrb.TimePanel(state="collapsed", timeline=E.TIMELINE),
+        auto_views=False,
+    )
