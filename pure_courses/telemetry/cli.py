@@ -126,13 +126,15 @@ def batch_rerun_path(directory: str | Path, key: str) -> Path:
 
 
 def is_rrd(path: str | Path) -> bool:
-    """Whether ``path`` is a Rerun recording (by its first bytes, else its suffix)."""
+    """Whether ``path`` is meant as a Rerun recording: its suffix ``.rrd``, or its first bytes."""
     p = Path(path)
+    if p.suffix.lower() == ".rrd":
+        return True
     try:
         with p.open("rb") as f:
             return f.read(len(RRD_MAGIC)) == RRD_MAGIC
     except OSError:
-        return p.suffix.lower() == ".rrd"
+        return False
 
 
 def check_rrd(path: str | Path) -> None:

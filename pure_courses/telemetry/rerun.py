@@ -250,11 +250,10 @@ class RerunSink:
         # Its own stream, not the global one; name and start time sent below (one place).
         rec = rr.RecordingStream(E.APP_ID, send_properties=False)
         start_ns = time.time_ns()
-        blueprint = make_blueprint(sim.course)
         if t.kind == "file":
             path = self._file_path()
             try:
-                rec.save(path, default_blueprint=blueprint)
+                rec.save(path)
             except RuntimeError as err:  # the SDK: "Failed to create file: ..."
                 reason = str(err).split(": ", 1)[-1].split(", path:")[0]
                 raise PureCoursesError(f"{path}: cannot write the recording ({reason})") from None
@@ -264,7 +263,9 @@ class RerunSink:
                 self.viewer_pid = spawn_viewer(t.port)
             else:
                 require_viewer(t.url)
-            rec.connect_grpc(t.url, default_blueprint=blueprint)
+            rec.connect_grpc(t.url)
+        # What ``default_blueprint=`` of save / connect_grpc sends, once the sink is there.
+        rec.send_blueprint(make_blueprint(sim.course), make_active=False, make_default=True)
         self._rec = rec
         _OPEN.add(self)
         name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"

@@ -188,3 +188,56 @@ def test_replay_of_a_recorded_run_reproduces_its_score_card(tmp_path, capsys, re
     _verify(again, rerun_cli_env)
     recorded = json.loads(read_properties(again)["score_card"]["json"])
     assert {k: recorded[k] for k in SCORE_KEYS} == {k: original[k] for k in SCORE_KEYS}
+
+
+# --- bad input: one line, exit 2 ------------------------------------------------------------
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:  # a free port with nobody listening
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_run_to_an_unwritable_rrd_still_prints_the_card(tmp_path, capsys):
+    taken = tmp_path / "taken.rrd"
+    taken.mkdir()  # a directory where the file would go
+    card_path = tmp_path / "card.json"
+    assert _main(["run", "braking", "--rerun", str(taken), "--json", str(card_path)]) == 2
+    out, err = capsys.readouterr()
+    assert "Score" in out or "score" in out  # the card was printed
+    assert json.loads(card_path.read_text())["reason"]  # and written
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"{taken}: cannot write the recording (" in err
+    assert "the run was not recorded" in err
+
+
+def test_run_connecting_to_nobody_still_prints_the_card(tmp_path, capsys):
+    port = _free_port()
+    card_path = tmp_path / "card.json"
+    code = _main(["run", "braking", "--rerun", f"connect={port}", "--json", str(card_path)])
+    assert code == 2
+    out, err = capsys.readouterr()
+    assert json.loads(card_path.read_text())["reason"]
+    assert "Score" in out or "score" in out
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert f"no Rerun viewer listens at 127.0.0.1:{port}" in err
+    assert "the run was not recorded" in err
+
+
+@pytest.mark.parametrize("damage", ["truncated", "garbage", "empty"])
+def test_replay_of_a_damaged_rrd_is_one_line(recorded_run, tmp_path, capsys, monkeypatch, damage):
+    calls = []
+    monkeypatch.setattr(viewer.subprocess, "call", lambda cmd, **kw: calls.append(cmd) or 0)
+    data = recorded_run.path.read_bytes()
+    bad = tmp_path / "bad.rrd"
+    bad.write_bytes(
+        {"truncated": data[: len(data) // 2], "garbage": b"RRF2" + bytes(300), "empty": b""}[damage]
+    )
+    assert _main(["replay", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith(f"{bad}: not a readable Rerun recording (")
+    assert calls == []  # no viewer opened on it
