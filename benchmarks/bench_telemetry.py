@@ -37,8 +37,11 @@ ENV = {**os.environ, "RERUN_ANALYTICS": "0", "SDL_VIDEODRIVER": "dummy"}
 def timed(cmd: list[str]) -> float:
     """Wall time [s] of ``cmd``, which must succeed."""
     t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, env=ENV, stdout=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    proc = subprocess.run(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    wall = time.perf_counter() - t0
+    if proc.returncode:
+        sys.exit(f"{' '.join(cmd)}: exit {proc.returncode}\n{proc.stderr.decode()}")
+    return wall
 
 
 def alternate(plain: list[str], recorded: list[str], repeat: int, fresh) -> tuple[list, list]:
