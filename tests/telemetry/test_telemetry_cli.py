@@ -227,15 +227,15 @@ def test_run_connecting_to_nobody_still_prints_the_card(tmp_path, capsys):
     assert "the run was not recorded" in err
 
 
-@pytest.mark.parametrize("damage", ["truncated", "garbage", "empty"])
+# A file cut short within its first message (rerun-sdk >= 0.46 reads a longer cut file up to its
+# last complete message, as the viewer then shows it).
+@pytest.mark.parametrize("damage", ["cut", "garbage", "empty"])
 def test_replay_of_a_damaged_rrd_is_one_line(recorded_run, tmp_path, capsys, monkeypatch, damage):
     calls = []
     monkeypatch.setattr(viewer.subprocess, "call", lambda cmd, **kw: calls.append(cmd) or 0)
     data = recorded_run.path.read_bytes()
     bad = tmp_path / "bad.rrd"
-    bad.write_bytes(
-        {"truncated": data[: len(data) // 2], "garbage": b"RRF2" + bytes(300), "empty": b""}[damage]
-    )
+    bad.write_bytes({"cut": data[:100], "garbage": b"RRF2" + bytes(300), "empty": b""}[damage])
     assert _main(["replay", str(bad)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Traceback" not in err
