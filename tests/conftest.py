@@ -16,13 +16,6 @@ os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 os.environ["PYGAME_HIDE_SUPPORT_PROMPT"] = "1"
 
 
-@pytest.fixture(scope="session", autouse=True)
-def _prebuilt_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
-    """The recordings' prebuilt content (pure_courses.telemetry.prebuilt) is kept under pytest's
-    temporary directory, not the user's cache (subprocesses inherit it)."""
-    os.environ["PURE_COURSES_CACHE_DIR"] = str(tmp_path_factory.mktemp("cache"))
-
-
 @pytest.fixture
 def rerun_cli_env(tmp_path: Path) -> dict[str, str]:
     """Environment for running the ``rerun`` CLI: home, config and data under tmp_path, with
