@@ -15,13 +15,15 @@ untimed pair. Target: at most 1 s more.
 
 Wall times of the whole command (start-up, imports and exit included): the fastest, the median,
 and the median of the back-to-back differences ("paired"; the machine is shared, load from other
-processes hits both sides of a pair alike). The recordings go to a temporary directory.
+processes hits both sides of a pair alike); and CPU time (user + system of the command and its
+workers, which load slows less than wall time). The recordings go to a temporary directory.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -34,14 +36,20 @@ EXE = str(Path(sys.executable).with_name("pure-courses"))
 ENV = {**os.environ, "RERUN_ANALYTICS": "0", "SDL_VIDEODRIVER": "dummy"}
 
 
-def timed(cmd: list[str]) -> float:
-    """Wall time [s] of ``cmd``, which must succeed."""
-    t0 = time.perf_counter()
+def _children_cpu() -> float:
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return ru.ru_utime + ru.ru_stime
+
+
+def timed(cmd: list[str]) -> tuple[float, float]:
+    """(wall, CPU) [s] of ``cmd``, which must succeed; CPU is user + system of the command and
+    every process it waited for (a batch's workers)."""
+    c0, t0 = _children_cpu(), time.perf_counter()
     proc = subprocess.run(cmd, env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
     if proc.returncode:
         sys.exit(f"{' '.join(cmd)}: exit {proc.returncode}\n{proc.stderr.decode()}")
-    return wall
+    return wall, cpu
 
 
 def alternate(plain: list[str], recorded: list[str], repeat: int, fresh) -> tuple[list, list]:
@@ -59,20 +67,25 @@ def alternate(plain: list[str], recorded: list[str], repeat: int, fresh) -> tupl
     return a, b
 
 
-def row(label: str, a: list[float], b: list[float]) -> str:
-    pairs = [y - x for x, y in zip(a, b, strict=True)]
-    ratios = [y / x - 1 for x, y in zip(a, b, strict=True)]
+def row(label: str, a: list[tuple[float, float]], b: list[tuple[float, float]]) -> str:
+    wa, wb = [x[0] for x in a], [x[0] for x in b]
+    ca, cb = [x[1] for x in a], [x[1] for x in b]
+    med = statistics.median
+    pairs = [y - x for x, y in zip(wa, wb, strict=True)]
+    ratios = [y / x - 1 for x, y in zip(wa, wb, strict=True)]
+    cpu_pairs = [y - x for x, y in zip(ca, cb, strict=True)]
     return (
-        f"| {label} | {min(a):.2f} → {min(b):.2f} | {min(b) / min(a) - 1:+.0%} "
-        f"| {statistics.median(a):.2f} → {statistics.median(b):.2f} "
-        f"| {statistics.median(b) / statistics.median(a) - 1:+.0%} "
-        f"| {statistics.median(pairs):+.2f} s ({statistics.median(ratios):+.0%}) |"
+        f"| {label} | {min(wa):.2f} → {min(wb):.2f} | {min(wb) / min(wa) - 1:+.0%} "
+        f"| {med(wa):.2f} → {med(wb):.2f} | {med(wb) / med(wa) - 1:+.0%} "
+        f"| {med(pairs):+.2f} s ({med(ratios):+.0%}) "
+        f"| {med(ca):.2f} → {med(cb):.2f} | {med(cpu_pairs):+.2f} s |"
     )
 
 
 HEADER = (
-    "| command | fastest: without → with [s] | more | median: without → with [s] | more "
-    "| paired median |\n|---|---|---|---|---|---|"
+    "| command | wall, fastest: without → with [s] | more | wall, median [s] | more "
+    "| wall, paired median | CPU, median [s] | CPU, paired median |\n"
+    "|---|---|---|---|---|---|---|---|"
 )
 
 
@@ -111,8 +124,8 @@ def main() -> None:
     print(row(f"`batch --seeds {args.seeds} --jobs {args.jobs}` ({n} runs)", ba, bb))
     print(row(f"`run {args.course}`", ra, rb))
     print(f"\n{n} recordings, {size:.1f} MB in all ({size / max(n, 1):.2f} MB each)")
-    extra_b = statistics.median(bb) / statistics.median(ba) - 1
-    extra_r = statistics.median(rb) - statistics.median(ra)
+    extra_b = statistics.median(x[0] for x in bb) / statistics.median(x[0] for x in ba) - 1
+    extra_r = statistics.median(x[0] for x in rb) - statistics.median(x[0] for x in ra)
     print(
         f"targets: batch +{extra_b:.0%} (≤ 40 %: {'met' if extra_b <= 0.40 else 'NOT met'}); "
         f"run +{extra_r:.2f} s (≤ 1 s: {'met' if extra_r <= 1.0 else 'NOT met'})"
