@@ -2,8 +2,9 @@
 
 The viewer's own default is to listen on every interface (``--bind 0.0.0.0``); a viewer started
 here always gets ``--bind 127.0.0.1`` so nothing listens beyond this machine. The Rerun SDK's
-``rr.spawn()`` has no bind option in 0.41, which is why the viewer process is started here and the
-recording then connects to it over gRPC. Nothing in this module imports ``rerun``.
+``rr.spawn()`` has no bind option (0.41–0.46), which is why the viewer process is started here
+(the viewer's documented ``--bind`` and ``--port``) and the recording then connects to it with
+``rec.connect_grpc``. Nothing in this module imports ``rerun``.
 
 >>> parse_target("run.rrd").kind
 'file'
