@@ -11,7 +11,9 @@ after one untimed pair. Target: recording adds at most 40 % to the batch's wall 
 
 Table 2, one run: ``pure-courses run COURSE`` against ``pure-courses run COURSE --rerun
 out.rrd`` (the score card printed, to /dev/null), alternated ``--run-repeat`` times after one
-untimed pair. Target: at most 1 s more.
+untimed pair. Target: at most 1 s more. For scale, the last row: what importing the SDK costs a
+new process (``import rerun``, and the ``import pandas`` that pyarrow makes at its first
+conversion of a Python list), against an empty interpreter.
 
 Wall times of the whole command (start-up, imports and exit included): the fastest, the median,
 and the median of the back-to-back differences ("paired"; the machine is shared, load from other
@@ -117,12 +119,18 @@ def main() -> None:
         run = [EXE, "run", args.course]
         print(f"run {args.course}, {args.run_repeat} pairs…")
         ra, rb = alternate(run, [*run, "--rerun", str(rrd)], args.run_repeat, fresh)
+        # What any recording process pays once: ``import rerun``, and the ``import pandas``
+        # pyarrow makes at its first conversion of a Python list (the first blueprint sent).
+        sdk = [sys.executable, "-c", "import rerun, pyarrow as pa; pa.array([1])"]
+        bare = [sys.executable, "-c", "pass"]
+        sa, sb = alternate(bare, sdk, args.run_repeat, fresh)
     load1 = os.getloadavg()[0]
     n = len(files)
     print(f"\nload average {load0:.2f} → {load1:.2f}, {os.cpu_count()} CPUs\n")
     print(HEADER)
     print(row(f"`batch --seeds {args.seeds} --jobs {args.jobs}` ({n} runs)", ba, bb))
     print(row(f"`run {args.course}`", ra, rb))
+    print(row("`python -c pass` → `import rerun` + first pyarrow conversion", sa, sb))
     print(f"\n{n} recordings, {size:.1f} MB in all ({size / max(n, 1):.2f} MB each)")
     extra_b = statistics.median(x[0] for x in bb) / statistics.median(x[0] for x in ba) - 1
     extra_r = statistics.median(x[0] for x in rb) - statistics.median(x[0] for x in ra)
