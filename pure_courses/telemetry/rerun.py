@@ -105,8 +105,10 @@ def _time(stamps_ns: np.ndarray | Sequence[int]) -> rr.TimeColumn:
     return rr.TimeColumn(E.TIMELINE, duration=ns)
 
 
-def _rows_of(k: int, n: int) -> list[int]:
-    return [k] * n
+def _scalars(values: np.ndarray) -> Any:
+    """``(rows, k)`` values as Scalars rows of ``k`` instances each (one per named series)."""
+    n, k = values.shape
+    return rr.Scalars.columns(scalars=values).partition(np.full(n, k))
 
 
 class RerunSink:
@@ -322,17 +324,12 @@ class RerunSink:
         n = len(a)
         ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
         for s in C.SERIES:
-            values = a[:, s.index] * s.scale
-            self._columns(s.path, ns, rr.Scalars.columns(scalars=values).partition(
-                _rows_of(len(s.index), n)
-            ))  # fmt: skip
+            self._columns(s.path, ns, _scalars(a[:, s.index] * s.scale))
         limit = float(self.sim.loop.wheels.limit_nm)
         motors = np.empty((n, 5))
         motors[:, :3] = a[:, C.MOTORS.index]
         motors[:, 3], motors[:, 4] = limit, -limit
-        self._columns(
-            C.MOTORS.path, ns, rr.Scalars.columns(scalars=motors).partition(_rows_of(5, n))
-        )
+        self._columns(C.MOTORS.path, ns, _scalars(motors))
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns, projected)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
@@ -443,10 +440,7 @@ class RerunSink:
         rows, self._sens_rows = self._sens_rows, []
         if rows and self._rec is not None:
             values = np.array([r for _, r in rows], dtype=np.float64)
-            columns = rr.Scalars.columns(scalars=values).partition(
-                _rows_of(len(self._sens_keys), len(rows))
-            )
-            self._columns(E.SENSITIVITIES, [t for t, _ in rows], columns)
+            self._columns(E.SENSITIVITIES, [t for t, _ in rows], _scalars(values))
 
     def _log_events(self, events: Sequence[Any]) -> None:
         infractions = [e for e in events if is_infraction(e.kind)]
