@@ -475,3 +475,52 @@ def test_an_unwritable_file_is_a_one_line_error(tmp_path):
     with pytest.raises(PureCoursesError, match=r"taken\.rrd: cannot write the recording \("):
         attach_rerun(sim, str(tmp_path / "taken.rrd"))
     assert sim.observers == []
+
+
+def _blueprint_store(path) -> dict[str, dict]:
+    """The blueprint of ``path``: every entity's last values, by entity path."""
+    from rerun.chunk import RrdReader
+
+    reader = RrdReader(str(path))
+    (store,) = reader.blueprints()
+    out: dict[str, dict] = {}
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        fields = out.setdefault(chunk.entity_path, {})
+        for name in batch.schema.names:
+            if ":" in name and not name.startswith("rerun."):
+                value = batch.column(name).to_pylist()[-1]
+                fields[name] = value[0] if name.startswith("ViewBlueprint:") else value
+    return out
+
+
+def test_the_map_is_framed_on_the_course_and_the_score_card_is_beside_it(recorded_run):
+    from pure_courses.telemetry.blueprint import MAP_ASPECT, VIEWER_FOV_Y_DEG
+
+    bp = _blueprint_store(recorded_run.path)
+    views = {p[1:]: v for p, v in bp.items() if "ViewBlueprint:class_identifier" in v}
+    (map_id,) = [p for p, v in views.items() if v["ViewBlueprint:class_identifier"] == "3D"]
+    (card_id,) = [
+        p for p, v in views.items() if v["ViewBlueprint:space_origin"] == "/run/score_card"
+    ]
+    holders = [v for v in bp.values() if card_id in (v.get("ContainerBlueprint:contents") or [])]
+    (holder,) = holders  # side by side with the map, in a row (not a tab of a tab container)
+    assert holder["ContainerBlueprint:contents"] == [map_id, card_id]
+    assert "ContainerBlueprint:col_shares" in holder
+    assert "ContainerBlueprint:active_tab" not in holder
+    # The eye looks straight down on the centre of everything drawn of the course, from the
+    # height at which it just fits the view (at the viewer's field of view).
+    strips = recorded_run.contents.static[f"/{E.COURSE}"]["LineStrips3D:strips"]
+    xy = np.array([p[:2] for s in strips for p in s])
+    (x0, y0), (x1, y1) = xy.min(axis=0), xy.max(axis=0)
+    eye = bp[f"/{map_id}/EyeControls3D"]
+    (tx, ty, tz), (ex, ey, ez) = (
+        eye["EyeControls3D:look_target"][0],
+        eye["EyeControls3D:position"][0],
+    )
+    assert (tx, ty) == pytest.approx(((x0 + x1) / 2, (y0 + y1) / 2), abs=1e-3)
+    assert (ex, ey, tz) == pytest.approx((tx, ty, 0.0))
+    half_h = ez * math.tan(math.radians(VIEWER_FOV_Y_DEG) / 2)  # visible on the floor
+    fill = max((y1 - y0) / 2 / half_h, (x1 - x0) / 2 / (half_h * MAP_ASPECT))
+    assert 0.8 <= fill <= 1.0  # the course fills the view, with a margin
+    assert eye["EyeControls3D:eye_up"][0] == [0.0, 1.0, 0.0]  # north up
