@@ -241,3 +241,17 @@ def test_replay_of_a_damaged_rrd_is_one_line(recorded_run, tmp_path, capsys, mon
     assert err.count("\n") == 1 and "Traceback" not in err
     assert err.startswith(f"{bad}: not a readable Rerun recording (")
     assert calls == []  # no viewer opened on it
+
+
+def test_a_batch_run_records_its_score_card(tmp_path):
+    """``run_once`` hands the card to what the setup hook returned (the sink's close)."""
+    from pure_courses.batch import execute
+    from pure_courses.runner import RunSpec, course_path
+
+    run = RunSpec(str(course_path("braking")), "nominal", "hacs3", (), 7, "scripted")
+    row = execute(run, str(tmp_path / "rrd"))
+    assert row["status"] == "ok", row
+    (path,) = (tmp_path / "rrd").glob("*.rrd")
+    props = read_properties(path)
+    assert props["score_card"]["score"] == pytest.approx(float(row["score"]))
+    assert props["run"]["seed"] == 7
