@@ -282,14 +282,14 @@ def run(
         from pure_courses.telemetry import attach_rerun
 
         sink = attach_rerun(sim, str(rerun), name=f"{the_course.name} · {profile.name} · {scheme}")
-        if hasattr(sink, "set_score_source"):
-            sink.set_score_source(lambda: keeper.card.to_dict() if keeper.card else None)
     snapshots = [snapshot] if isinstance(snapshot, str) else list(snapshot)
     if snapshots:
         from pure_courses.view.render import snapshot_observer
 
         sim.add_observer(snapshot_observer(sim, snapshots))
     sim.run()
+    if sink is not None:
+        sink.close(keeper.card)  # the card goes into the recording
     card = ScoreCard.of(keeper.card)
     if json is not None:
         Path(json).parent.mkdir(parents=True, exist_ok=True)
