@@ -41,7 +41,7 @@ def test_validate_mixed_good_and_bad(capsys: pytest.CaptureFixture[str]) -> None
     out, err = capsys.readouterr()
     assert out == f"ok  {good}  (slalom)\n"
     assert err.splitlines() == [
-        f"{bad}: hallways[0].width: must be > 0 m, got -0.6 (line 12)",
+        f"{bad}: hallways[0].width: must be > 0 and <= 100 m, got -0.6 (line 12)",
         "no/such.yaml: no such file",
     ]
 

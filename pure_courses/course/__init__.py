@@ -9,8 +9,9 @@
 
 from __future__ import annotations
 
-from pure_courses.course.catalog import ValidationResult, list_courses, validate_paths
-from pure_courses.course.json_schema import course_json_schema
+import importlib
+from typing import Any
+
 from pure_courses.course.schema import (
     Arena,
     Course,
@@ -22,8 +23,6 @@ from pure_courses.course.schema import (
     ScoringOptions,
     StartPose,
     StaticObstacle,
-    load_course,
-    parse_course,
 )
 
 __all__ = [
@@ -38,9 +37,31 @@ __all__ = [
     "StartPose",
     "StaticObstacle",
     "ValidationResult",
+    "course_from_mapping",
     "course_json_schema",
     "list_courses",
     "load_course",
     "parse_course",
     "validate_paths",
 ]
+
+# The validating functions live with the models (pure_courses.config), which import the
+# dataclasses above: loaded on first use, which also keeps the import cycle open.
+_LAZY = {
+    "load_course": "pure_courses.config.course",
+    "course_from_mapping": "pure_courses.config.course",
+    "parse_course": "pure_courses.config.course",
+    "course_json_schema": "pure_courses.config.schemas",
+    "ValidationResult": "pure_courses.course.catalog",
+    "list_courses": "pure_courses.course.catalog",
+    "validate_paths": "pure_courses.course.catalog",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pure_courses.course' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value

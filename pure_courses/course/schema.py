@@ -1,44 +1,20 @@
-"""Course files (SPEC §7) parsed into frozen dataclasses, with validation naming the key path.
+"""A validated course (SPEC §7) as frozen dataclasses: metres, radians, seconds.
 
-YAML uses metres and degrees; the dataclasses hold metres and radians (``heading_rad``). Every
-fault a course author can make ends in one :class:`~pure_courses.errors.ConfigError` line,
-``FILE: key.path: message (line N)``: YAML syntax, unknown keys (with a "did you mean"),
-wrong types, missing keys, zero-length segments, non-positive sizes, unknown enum values, and
-impossible geometry (a start inside a wall or outside the arena, a route leaving the arena or
-crossing a wall, a hallway corner that folds, ...).
-
-Examples
---------
->>> course = parse_course({
-...     "name": "tiny", "arena": {"min": [0, 0], "max": [4, 4]},
-...     "start": {"x": 1, "y": 1, "heading_deg": 90},
-...     "route": [[1, 1], [1, 3]], "goal": {"center": [1, 3], "radius": 0.3}})
->>> round(course.start.heading_rad, 4), course.route_length_m, course.finish
-(1.5708, 2.0, 'goal')
+The file format, its validation and its JSON Schema are the models of
+:mod:`pure_courses.config.course`, which build these objects.
 """
 
 from __future__ import annotations
 
 import math
-import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from pure_courses.config.reader import format_number
 from pure_courses.course import geometry as geo
 from pure_courses.course.geometry import Point, Polyline, Segment
-from pure_courses.course.spec import (
-    COURSE,
-    Fault,
-    describe_value,
-    format_number,
-    index_key,
-    join_key,
-)
-from pure_courses.errors import ConfigError, read_text
 
 __all__ = [
     "Arena",
@@ -51,9 +27,6 @@ __all__ = [
     "ScoringOptions",
     "StartPose",
     "StaticObstacle",
-    "load_course",
-    "load_yaml",
-    "parse_course",
 ]
 
 
@@ -334,7 +307,7 @@ class Course:
 
     ``walls`` and ``tape`` are polylines, ``checkpoints`` gate segments in order. ``source_path``
     and ``source_text`` (the raw YAML) are kept to record runs; they take no part in equality.
-    Build one with :func:`load_course` or :func:`parse_course`, which validate; constructing it
+    Build one with :func:`load_course` or :func:`course_from_mapping`, which validate; constructing it
     directly skips validation.
     """
 
@@ -401,7 +374,7 @@ class Course:
     def to_dict(self) -> dict[str, Any]:
         """The course in YAML form (metres, degrees), every key explicit.
 
-        ``parse_course(course.to_dict())`` gives back an equal course.
+        ``course_from_mapping(course.to_dict())`` gives back an equal course.
         """
         return {
             "name": self.name,
@@ -423,341 +396,3 @@ class Course:
             "scoring": self.scoring.to_dict(),
             "footprint_m": self.footprint_m,
         }
-
-
-# --- building from the checked mapping --------------------------------------------------------
-
-
-def _static_obstacle(d: dict[str, Any], key: str) -> StaticObstacle:
-    if d["shape"] == "polygon":
-        points = d["points"]
-        if abs(geo.polygon_area(points)) < 1e-9:
-            raise Fault(join_key(key, "points"), "the polygon has zero area (collinear points)")
-        edges = geo.polyline_segments(geo.closed(points))
-        n = len(edges)
-        for i in range(n):
-            for j in range(i + 2, n):
-                if (i, j) != (0, n - 1) and geo.segments_intersect(edges[i], edges[j]):
-                    raise Fault(
-                        join_key(key, "points"),
-                        f"the polygon's edges {i} and {j} cross; list the vertices in order "
-                        "around the outline",
-                    )
-    return StaticObstacle(d["shape"], d["center"], d["size"], d["radius"], d["points"], d["edges"])
-
-
-def _projected_obstacle(d: dict[str, Any], key: str) -> ProjectedObstacle:
-    shape, value = d["shape"]
-    path = d["path"]
-    if d["motion"] == "loop":
-        if len(path) > 2 and geo.distance(path[0], path[-1]) < 1e-6:
-            path = path[:-1]  # the loop closes itself; a repeated first point is redundant
-        if len(path) < 3:
-            raise Fault(
-                join_key(key, "path"),
-                "a loop needs at least 3 distinct points (it is closed implicitly); "
-                "use motion: back_and_forth for a 2-point path",
-            )
-    return ProjectedObstacle(
-        shape=shape,
-        radius=value if shape == "circle" else None,
-        size=value if shape == "box" else None,
-        path=path,
-        speed_mps=d["speed_mps"],
-        motion=d["motion"],
-        phase=d["phase"],
-    )
-
-
-def _build(d: dict[str, Any]) -> Course:
-    scoring = d["scoring"]
-    return Course(
-        name=d["name"],
-        description=d["description"],
-        arena=Arena(**d["arena"]),
-        start=StartPose(d["start"]["x"], d["start"]["y"], math.radians(d["start"]["heading_deg"])),
-        time_limit_s=d["time_limit_s"],
-        walls=d["walls"],
-        tape=d["tape"],
-        hallways=tuple(Hallway(**h) for h in d["hallways"]),
-        static_obstacles=tuple(
-            _static_obstacle(o, index_key("static_obstacles", i))
-            for i, o in enumerate(d["static_obstacles"])
-        ),
-        projected_obstacles=tuple(
-            _projected_obstacle(o, index_key("projected_obstacles", i))
-            for i, o in enumerate(d["projected_obstacles"])
-        ),
-        indicators=tuple(Indicator(**i) for i in d["indicators"]),
-        checkpoints=tuple((g[0], g[1]) for g in d["checkpoints"]),
-        route=d["route"],
-        goal=Goal(**d["goal"]),
-        finish=d["finish"],
-        route_heading=d["route_heading"],
-        scoring=ScoringOptions(
-            braking_lane_m=scoring["braking_lane_m"],
-            stop_speed_mps=scoring["stop_speed_mps"],
-            penalties=Penalties(**scoring["penalties"]),
-        ),
-        footprint_m=d["footprint_m"],
-    )
-
-
-# --- geometry checks that need more than one key -----------------------------------------------
-
-
-def _check_arena_and_hallways(course: Course) -> None:
-    lo, hi = course.arena.min, course.arena.max
-    if not (hi[0] > lo[0] and hi[1] > lo[1]):
-        raise Fault(
-            "arena.max",
-            f"must exceed arena.min in both x and y; got min {_fmt_pt(lo)}, max {_fmt_pt(hi)}",
-        )
-    for i, hallway in enumerate(course.hallways):
-        try:
-            hallway.edge_lines()
-        except geo.GeometryError as err:
-            raise Fault(f"hallways[{i}].centerline[{err.index}]", err.message) from None
-    if course.finish == "stop_after_indicator" and not course.indicators:
-        raise Fault("finish", "'stop_after_indicator' needs at least one entry in indicators")
-
-
-def _check_start(course: Course, solids: tuple[tuple[str, Segment], ...]) -> None:
-    r, p = course.footprint_m, course.start.position
-    where = f"the footprint (radius {format_number(r)} m) centred at {_fmt_pt(p)}"
-    if not course.arena.contains(p, margin=r):
-        raise Fault("start", f"{where} is not inside the arena ({course.arena.describe()})")
-    for i, ob in enumerate(course.static_obstacles):
-        if ob.edges == "wall" and ob.contains(p):
-            raise Fault("start", f"{where} is inside static_obstacles[{i}] ({ob.shape})")
-        if ob.edges == "wall" and ob.shape == "circle":
-            assert ob.center is not None and ob.radius is not None
-            gap = geo.distance(p, ob.center) - ob.radius
-            if gap < r:
-                raise Fault(
-                    "start",
-                    f"{where} overlaps static_obstacles[{i}] (circle), {gap:.3g} m from its "
-                    f"edge; keep the start at least {format_number(r)} m from solid obstacles",
-                )
-    for label, seg in solids:
-        if label.endswith("(circle)"):
-            continue  # checked exactly above
-        gap = geo.point_segment_distance(p, seg)
-        if gap < r:
-            raise Fault(
-                "start",
-                f"{where} overlaps {label} (segment {_fmt_pt(seg[0])}-{_fmt_pt(seg[1])}, "
-                f"{gap:.3g} m away); keep the start at least {format_number(r)} m from walls",
-            )
-
-
-def _check_route_goal_gates(course: Course, solids: tuple[tuple[str, Segment], ...]) -> None:
-    arena = course.arena
-    for i, p in enumerate(course.route):
-        if not arena.contains(p):
-            raise Fault(
-                f"route[{i}]", f"point {_fmt_pt(p)} is outside the arena ({arena.describe()})"
-            )
-    for i, seg in enumerate(geo.polyline_segments(course.route)):
-        for label, wall in solids:
-            if geo.segments_intersect(seg, wall):
-                raise Fault(
-                    f"route[{i}]",
-                    f"the route from {_fmt_pt(seg[0])} to {_fmt_pt(seg[1])} crosses {label}; "
-                    "a route must run through free space",
-                )
-    goal = course.goal
-    if not arena.contains(goal.center, margin=goal.radius):
-        raise Fault(
-            "goal.center",
-            f"the goal zone (radius {format_number(goal.radius)} m) centred at "
-            f"{_fmt_pt(goal.center)} is not inside the arena ({arena.describe()})",
-        )
-    for i, ob in enumerate(course.static_obstacles):
-        if ob.edges == "wall" and ob.contains(goal.center):
-            raise Fault("goal.center", f"{_fmt_pt(goal.center)} is inside static_obstacles[{i}]")
-    for i, gate in enumerate(course.checkpoints):
-        for j, p in enumerate(gate):
-            if not arena.contains(p):
-                raise Fault(
-                    f"checkpoints[{i}][{j}]",
-                    f"point {_fmt_pt(p)} is outside the arena ({arena.describe()})",
-                )
-
-
-def _check_geometry(course: Course) -> None:
-    _check_arena_and_hallways(course)
-    solids = course.labelled_segments("wall")
-    _check_start(course, solids)
-    _check_route_goal_gates(course, solids)
-
-
-# --- YAML, line numbers, entry points ---------------------------------------------------------
-
-
-class _DuplicateKeyError(yaml.constructor.ConstructorError):
-    """A mapping repeats a key."""
-
-
-class _RefuseDuplicates:
-    """Mixin for a safe YAML loader: refuse duplicate keys (PyYAML silently keeps the last)."""
-
-    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
-        seen: dict[Any, int] = {}
-        for key_node, _ in node.value:
-            if key_node.tag == "tag:yaml.org,2002:merge":
-                continue
-            key = self.construct_object(key_node, deep=True)
-            try:
-                first = seen.setdefault(key, key_node.start_mark.line + 1)
-            except TypeError:
-                continue  # an unhashable key: the base constructor reports it
-            if first != key_node.start_mark.line + 1:
-                raise _DuplicateKeyError(
-                    None,
-                    None,
-                    f"duplicate key {key!r} (first at line {first})",
-                    key_node.start_mark,
-                )
-        return super().construct_mapping(node, deep=deep)
-
-
-class _Loader(_RefuseDuplicates, yaml.SafeLoader):
-    """The pure-Python loader: its error messages are the ones reported."""
-
-
-# libyaml's parser (in PyYAML's wheels) is ~10x faster; the constructor and resolver are the
-# same Python classes, so the data are identical. On any error the pure loader parses again, so
-# messages do not depend on which parser is installed.
-_FastLoader = type("_FastLoader", (_RefuseDuplicates, getattr(yaml, "CSafeLoader", _Loader)), {})
-
-
-def _yaml_error(source: str, err: yaml.YAMLError) -> ConfigError:
-    mark = getattr(err, "problem_mark", None)
-    problem = getattr(err, "problem", None) or str(err)
-    if isinstance(err, _DuplicateKeyError):
-        message = str(problem)
-    else:
-        context = getattr(err, "context", None)
-        context_mark = getattr(err, "context_mark", None)
-        if context and context_mark is not None:
-            context = f"{context} started on line {context_mark.line + 1}"
-        message = f"YAML syntax error: {problem}" + (f" ({context})" if context else "")
-    message = " ".join(message.split())  # one line, whatever PyYAML put in
-    where = f"line {mark.line + 1}" if mark is not None else ""
-    return ConfigError(source, where, message)
-
-
-def _key_lines(text: str) -> dict[str, int]:
-    """Map every key path of a YAML document to its (1-based) line."""
-    lines: dict[str, int] = {}
-
-    def walk(node: yaml.Node, key: str, depth: int) -> None:
-        if depth > 64:  # recursive aliases
-            return
-        if isinstance(node, yaml.MappingNode):
-            for k, v in node.value:
-                sub = join_key(key, str(k.value) if isinstance(k, yaml.ScalarNode) else "?")
-                lines.setdefault(sub, k.start_mark.line + 1)
-                walk(v, sub, depth + 1)
-        elif isinstance(node, yaml.SequenceNode):
-            for i, item in enumerate(node.value):
-                sub = index_key(key, i)
-                lines.setdefault(sub, item.start_mark.line + 1)
-                walk(item, sub, depth + 1)
-
-    try:
-        root = yaml.compose(text, Loader=_FastLoader)
-    except yaml.YAMLError:
-        return lines
-    if root is not None:
-        walk(root, "", 0)
-    return lines
-
-
-_LAST_PART = re.compile(r"(\.[^.\[]*|\[\d+\])$")
-
-
-def _line_of(key: str, text: str) -> int | None:
-    """Line of ``key`` in ``text``, or of its nearest existing parent (for missing keys)."""
-    lines = _key_lines(text) if text else {}
-    while key:
-        if key in lines:
-            return lines[key]
-        shorter = _LAST_PART.sub("", key)
-        if shorter == key:
-            break
-        key = shorter
-    return None
-
-
-def parse_course(data: dict[str, Any], source: str = "<string>", text: str = "") -> Course:
-    """Validate a loaded course mapping and build the :class:`Course`.
-
-    Parameters
-    ----------
-    data : dict
-        The YAML document as loaded (metres, degrees).
-    source : str
-        File name or label used in error messages.
-    text : str
-        The raw YAML, if known: kept as ``Course.source_text`` and used to add line numbers
-        to error messages.
-
-    Returns
-    -------
-    Course
-        With ``source_path`` None; :func:`load_course` sets it.
-
-    Raises
-    ------
-    ConfigError
-        One line ``SOURCE: key.path: message (line N)`` for the first fault found.
-    """
-    if not isinstance(data, dict):
-        raise ConfigError(
-            source,
-            "",
-            "expected a mapping of course keys (name, arena, start, route, goal, ...) at the top "
-            f"level, got {describe_value(data)}",
-        )
-    try:
-        course = _build(COURSE.check(data, ""))
-        _check_geometry(course)
-    except Fault as fault:
-        line = _line_of(fault.key, text)
-        message = fault.message + (f" (line {line})" if line else "")
-        raise ConfigError(source, fault.key, message) from None
-    return replace(course, source_text=text)
-
-
-def load_yaml(text: str, source: str) -> Any:
-    """Load YAML text with the duplicate-refusing safe loader; syntax errors → ConfigError."""
-    try:
-        return yaml.load(text, Loader=_FastLoader)
-    except yaml.YAMLError:
-        pass
-    try:
-        return yaml.load(text, Loader=_Loader)  # the same fault, in the pure parser's words
-    except yaml.YAMLError as err:
-        raise _yaml_error(source, err) from None
-
-
-def load_course(path: str | Path) -> Course:
-    """Read, validate and build the course in a YAML file.
-
-    Raises
-    ------
-    ConfigError
-        One line naming the file, the key path and the fault (missing file, YAML syntax,
-        schema or geometry).
-    """
-    path = Path(path)
-    source = str(path)
-    text = read_text(path, "a course file")
-    data = load_yaml(text, source)
-    if data is None:
-        raise ConfigError(
-            source, "", "the file is empty; a course needs at least name, arena, start, route, goal"
-        )
-    return replace(parse_course(data, source, text), source_path=path)

@@ -69,10 +69,10 @@ def test_any_single_mutation_is_handled(path: tuple, value: Any, delete: bool) -
 @settings(max_examples=200, deadline=None)
 @given(st.text(max_size=200))
 def test_any_text_is_handled(text: str) -> None:
-    from pure_courses.course.schema import load_yaml
+    from pure_courses.config.reader import parse_yaml
 
     try:
-        data = load_yaml(text, "fuzz.yaml")
+        data = parse_yaml(text, "fuzz.yaml").data
         if isinstance(data, dict):
             parse_course(data, "fuzz.yaml", text)
     except ConfigError as err:

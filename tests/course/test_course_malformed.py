@@ -19,8 +19,8 @@ MALFORMED = Path(__file__).parent / "malformed"
 #               whether the JSON Schema alone already refuses the file)
 EXPECTED: dict[str, tuple[str, str, bool]] = {
     # YAML itself
-    "yaml_syntax": ("line 5", "YAML syntax error", False),
-    "duplicate_key": ("line 7", "duplicate key 'time_limit_s' (first at line 6)", False),
+    "yaml_syntax": ("", "YAML syntax error", False),
+    "duplicate_key": ("time_limit_s", "duplicate key, first at line 6 (line 7)", False),
     "empty": ("", "the file is empty", False),
     "top_level_list": ("", "expected a mapping of course keys", True),
     # unknown keys, with a suggestion when one is close
@@ -33,11 +33,15 @@ EXPECTED: dict[str, tuple[str, str, bool]] = {
         True,
     ),
     # wrong types, saying what is expected
-    "wrong_type_number": ("time_limit_s", "expected a number (s), got string 'sixty'", True),
-    "wrong_type_bool": ("projected_obstacles[0].speed_mps", "expected a number (m/s)", True),
+    "wrong_type_number": (
+        "time_limit_s",
+        "expected a number (s, > 0 and <= 600), got string 'sixty'",
+        True,
+    ),
+    "wrong_type_bool": ("projected_obstacles[0].speed_mps", "expected a number (m/s,", True),
     "wrong_type_point": ("goal.center", "expected a point [x, y] (m), got number 4.6", True),
     "wrong_type_list": ("tape", "expected a list of tape polylines", True),
-    "wrong_type_heading": ("start.heading_deg", "expected a number (deg)", True),
+    "wrong_type_heading": ("start.heading_deg", "expected a number (deg,", True),
     "point_three_coords": ("goal.center", "expected a point [x, y] (m), got a list of 3", True),
     "empty_name": ("name", "expected a non-empty string", True),
     # missing keys
@@ -55,14 +59,18 @@ EXPECTED: dict[str, tuple[str, str, bool]] = {
     "zero_length_path": ("projected_obstacles[0].path[1]", "zero-length segment", False),
     "zero_length_gate": ("checkpoints[0][1]", "zero-length segment", False),
     # non-positive sizes, speeds, out-of-range fractions
-    "negative_width": ("hallways[0].width", "must be > 0 m, got -0.6", True),
-    "zero_radius": ("goal.radius", "must be > 0 m, got 0", True),
+    "negative_width": ("hallways[0].width", "must be > 0 and <= 100 m, got -0.6", True),
+    "zero_radius": ("goal.radius", "must be > 0 and <= 100 m, got 0", True),
     "negative_size": ("static_obstacles[0].size[1]", "must be > 0 m, got -0.4", True),
-    "zero_speed": ("projected_obstacles[0].speed_mps", "must be > 0 m/s, got 0", True),
-    "negative_diameter": ("indicators[0].diameter", "must be > 0 m", True),
-    "zero_circle_radius": ("projected_obstacles[0].shape.circle", "must be > 0 m", True),
-    "zero_time_limit": ("time_limit_s", "must be > 0 s", True),
-    "negative_footprint": ("footprint_m", "must be > 0 m", True),
+    "zero_speed": (
+        "projected_obstacles[0].speed_mps",
+        "must be between 0.01 and 10 m/s, got 0",
+        True,
+    ),
+    "negative_diameter": ("indicators[0].diameter", "must be > 0 and <= 100 m", True),
+    "zero_circle_radius": ("projected_obstacles[0].shape.circle", "must be > 0 and <= 100", True),
+    "zero_time_limit": ("time_limit_s", "must be > 0 and <= 600 s", True),
+    "negative_footprint": ("footprint_m", "must be > 0 and <= 2 m", True),
     "phase_out_of_range": ("projected_obstacles[0].phase", "must be between 0 and 1", True),
     "penalty_out_of_range": ("scoring.penalties.tape_crossing", "must be between 0 and 1", True),
     # unknown enum values, listing the valid ones
@@ -114,7 +122,7 @@ def test_cli_reports_one_line_naming_the_key(stem: str) -> None:
     assert lines[0].startswith(prefix), lines[0]
     assert needle in lines[0], lines[0]
     assert proc.stdout == ""
-    if key and not key.startswith("line") and stem != "missing_key_top":
+    if stem not in ("empty", "top_level_list", "missing_key_top"):
         # faults inside the document carry the line of the key (or of its parent if missing)
         assert lines[0].endswith(")") and "(line " in lines[0], lines[0]
 
@@ -152,7 +160,7 @@ def test_json_schema_refuses_structural_faults(stem: str) -> None:
     sorted(
         s
         for s, (key, _, by_schema) in EXPECTED.items()
-        if not by_schema and key and not key.startswith("line")
+        if not by_schema and key and s != "duplicate_key"
     ),
 )
 def test_faults_beyond_the_schema_are_schema_valid(stem: str) -> None:
@@ -163,8 +171,10 @@ def test_faults_beyond_the_schema_are_schema_valid(stem: str) -> None:
 
 @pytest.mark.parametrize("path", sorted(courses_dir().glob("*.yaml")), ids=lambda p: p.stem)
 def test_fast_yaml_parser_reads_every_course_as_the_pure_one(path):
-    from pure_courses.course import schema
+    from pure_courses.config import reader
 
     text = path.read_text()
-    assert schema._FastLoader is not schema._Loader  # libyaml is in PyYAML's wheels
-    assert yaml.load(text, Loader=schema._FastLoader) == yaml.load(text, Loader=schema._Loader)
+    assert reader._Fast is not None  # libyaml is in PyYAML's wheels
+    fast = reader._Builder("f").build(reader._Fast(text).get_single_node(), "", 0)
+    pure = reader._Builder("p").build(reader._Pure(text).get_single_node(), "", 0)
+    assert fast == pure == yaml.safe_load(text)

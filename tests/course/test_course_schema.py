@@ -207,7 +207,7 @@ def test_polygon_may_repeat_its_first_point_and_loop_path_too() -> None:
 def test_errors_without_text_have_no_line_and_name_the_source() -> None:
     with pytest.raises(ConfigError) as info:
         parse_course({**MINIMAL, "goal": {"center": [1, 3], "radius": -1}}, source="mine")
-    assert str(info.value) == "mine: goal.radius: must be > 0 m, got -1"
+    assert str(info.value) == "mine: goal.radius: must be > 0 and <= 100 m, got -1"
     assert (info.value.file, info.value.key) == ("mine", "goal.radius")
 
 

@@ -19,7 +19,7 @@ from pure_courses.course.geometry import (
     polyline_segments,
     segments_intersect,
 )
-from pure_courses.course.spec import COURSE, Obj
+from pure_courses.config.course import CourseFile
 from pure_courses.paths import courses_dir, repo_root
 
 REQUIRED_SET = {
@@ -202,20 +202,26 @@ def test_indoor_has_doorways_corridor_turn_and_obstacle() -> None:
             assert min(point_segment_distance(end, s) for s in course.solid_segments()) < 1e-9
 
 
-def _all_keys(obj: Obj) -> set[str]:
+def _all_keys(model) -> set[str]:
+    import typing
+
+    from pydantic import BaseModel
+
     keys = set()
-    for key in obj.keys:
-        keys.add(key.name)
-        kind = key.kind
-        kind = getattr(kind, "item", kind)
-        if isinstance(kind, Obj):
-            keys |= _all_keys(kind)
+    for name, info in model.model_fields.items():
+        keys.add(name)
+        stack = [info.annotation]
+        while stack:
+            tp = stack.pop()
+            if isinstance(tp, type) and issubclass(tp, BaseModel):
+                keys |= _all_keys(tp)
+            stack += typing.get_args(tp)
     return keys
 
 
 def test_readme_documents_every_key() -> None:
     readme = (repo_root() / "courses" / "README.md").read_text(encoding="utf-8")
-    missing = sorted(k for k in _all_keys(COURSE) | {"circle", "box"} if f"`{k}`" not in readme)
+    missing = sorted(k for k in _all_keys(CourseFile) | {"circle", "box"} if f"`{k}`" not in readme)
     assert missing == []
 
 
