@@ -10,6 +10,7 @@ import jsonschema
 import pytest
 import yaml
 
+from pure_courses.config.course import CourseFile
 from pure_courses.course import Course, course_json_schema, list_courses, load_course
 from pure_courses.course.geometry import (
     distance,
@@ -19,7 +20,6 @@ from pure_courses.course.geometry import (
     polyline_segments,
     segments_intersect,
 )
-from pure_courses.config.course import CourseFile
 from pure_courses.paths import courses_dir, repo_root
 
 REQUIRED_SET = {
