@@ -179,7 +179,7 @@ def unknown_value_message(value: str, valid: tuple[str, ...]) -> str:
 
 def _lower_doc(doc: str | None) -> str:
     doc = (doc or "").rstrip(".")
-    return doc[:1].lower() + doc[1:]
+    return doc[:1].lower() + doc[1:] if doc[1:2].islower() else doc
 
 
 # --- translating pydantic's errors -----------------------------------------------------------
@@ -265,7 +265,8 @@ def _expected(info: FieldInfo | None, tp: Any) -> str:
         inner = ", ".join(p for p in (unit, bounds.removesuffix(f" {unit}")) if p)
         return f"a number ({inner})" if inner else "a number"
     if tp is str:
-        return "a string"
+        nonempty = info is not None and any(isinstance(m, at.MinLen) for m in info.metadata)
+        return "a non-empty string" if nonempty else "a string"
     if typing.get_origin(tp) in (tuple, list):
         extra = info.json_schema_extra if info is not None else None
         what = extra.get("x-items") if isinstance(extra, dict) else None
@@ -311,13 +312,15 @@ def _key_path(loc: tuple[Any, ...], at: str = "") -> str:
     return key
 
 
-def to_config_error(model: type[BaseModel], error: ValidationError, doc: Document) -> ConfigError:
+def to_config_error(
+    model: type[BaseModel], error: ValidationError, doc: Document, prefix: str = ""
+) -> ConfigError:
     """The first error of ``error`` as one :class:`ConfigError` line (with the key's line)."""
     err = error.errors(include_url=False)[0]
     loc = tuple(p for p in err["loc"] if p != "[key]")
     at = str((err.get("ctx") or {}).get("at", "")) if err["type"] == "pure_courses" else ""
     info, tp = _field_at(model, loc)
-    key = _key_path(loc, at)
+    key = _key_path(((prefix,) if prefix else ()) + loc, at)
     message = " ".join(_message(err, info, tp).split())
     line = doc.line_of(key) if doc.lines else None
     if line is not None and key:
@@ -325,12 +328,15 @@ def to_config_error(model: type[BaseModel], error: ValidationError, doc: Documen
     return ConfigError(doc.source, key, message)
 
 
-def validate(model: type[M], doc: Document, context: dict[str, Any] | None = None) -> M:
-    """Validate ``doc.data`` against ``model``; the first fault as one :class:`ConfigError`."""
+def validate(model: type[M], doc: Document, prefix: str = "") -> M:
+    """Validate ``doc.data`` against ``model``; the first fault as one :class:`ConfigError`.
+
+    ``prefix`` is the key path of ``doc.data`` inside its file (for a part validated alone).
+    """
     try:
-        return model.model_validate(doc.data, context=context)
+        return model.model_validate(doc.data)
     except ValidationError as error:
-        raise to_config_error(model, error, doc) from None
+        raise to_config_error(model, error, doc, prefix) from None
     except RecursionError:
         raise ConfigError(doc.source, "", "nested too deeply") from None
 

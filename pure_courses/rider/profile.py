@@ -3,8 +3,9 @@
 A profile describes one rider's body and habits: anthropometrics, torso capability (range of
 motion, torque, rates), reaction delay, neuromuscular PD gains, preferred cruise speed, lean noise
 and the hands-free sensitivities the rider was tuned to. The YAML surface uses degrees (``*_deg``);
-the dataclass stores SI (``*_rad``, ``*_rad_s``). Every fault in a file is refused with one line
-``FILE: key.path: message`` (:class:`~pure_courses.errors.ConfigError`).
+the dataclass stores SI (``*_rad``, ``*_rad_s``). The file format is the models of
+:mod:`pure_courses.config.profile`; every fault in a file is refused with one line
+``FILE: key.path: message (line N)`` (:class:`~pure_courses.errors.ConfigError`).
 
 Examples
 --------
@@ -28,8 +29,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal, get_args
 
-import yaml
-
+from pure_courses.config.kinds import read_document
+from pure_courses.config.reader import Document, parse_yaml
 from pure_courses.errors import ConfigError
 
 __all__ = [
@@ -348,17 +349,9 @@ def load_profile(path_or_name: str | os.PathLike[str]) -> RiderProfile:
         One line ``FILE: key.path: message`` for a missing file or any fault in it.
     """
     path = _resolve(path_or_name)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(str(path), "", _not_found_message(path)) from None
-    except IsADirectoryError:
-        raise ConfigError(str(path), "", "is a directory, not a rider profile file") from None
-    except UnicodeDecodeError:
-        raise ConfigError(str(path), "", "is not UTF-8 text") from None
-    except OSError as exc:
-        raise ConfigError(str(path), "", f"cannot be read: {exc.strerror}") from None
-    return profile_from_text(text, source=str(path))
+    if not path.exists():
+        raise ConfigError(str(path), "", _not_found_message(path))
+    return _from_document(read_document(path, "a rider profile file"))
 
 
 @functools.cache
@@ -377,7 +370,7 @@ def profile_from_text(text: str, source: str = "<string>") -> RiderProfile:
     source : str
         File name or label used in error messages and stored as ``source_path``.
     """
-    return parse_profile(_load_yaml(text, source), source=source, text=text)
+    return _from_document(parse_yaml(text, source))
 
 
 def _resolve(path_or_name: str | os.PathLike[str]) -> Path:
@@ -403,139 +396,13 @@ def _not_found_message(path: Path) -> str:
     return "file not found"
 
 
-_FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml's parser, ~10x faster
+def _from_document(doc: Document) -> RiderProfile:
+    from pure_courses.config.base import validate
+    from pure_courses.config.kinds import require_content
+    from pure_courses.config.profile import ProfileFile
 
-
-def _load_yaml(text: str, source: str) -> Any:
-    try:
-        root = yaml.compose(text, Loader=_FAST_LOADER)
-    except yaml.YAMLError:
-        root = None  # the pure parser below reports the fault in its own words
-    else:
-        if root is not None:
-            _refuse_duplicate_keys(root, "", source)
-        return yaml.load(text, Loader=_FAST_LOADER)
-    try:
-        root = yaml.compose(text, Loader=yaml.SafeLoader)
-        if root is not None:
-            _refuse_duplicate_keys(root, "", source)
-        return yaml.safe_load(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        what = exc.problem or exc.context or "invalid YAML"
-        raise ConfigError(source, "", f"YAML syntax error{where}: {what}") from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(source, "", f"YAML error: {exc}") from None
-
-
-def _refuse_duplicate_keys(node: yaml.Node, path: str, source: str) -> None:
-    if isinstance(node, yaml.MappingNode):
-        seen: set[str] = set()
-        for key_node, value_node in node.value:
-            key = str(key_node.value)
-            child = _join(path, key)
-            if key in seen:
-                line = key_node.start_mark.line + 1
-                raise ConfigError(source, child, f"duplicate key (again at line {line})")
-            seen.add(key)
-            _refuse_duplicate_keys(value_node, child, source)
-    elif isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _refuse_duplicate_keys(item, f"{path}[{i}]", source)
-
-
-# --------------------------------------------------------------------------------------------
-# Schema and validation
-
-
-@dataclass(frozen=True)
-class _Num:
-    """A numeric key: its unit, its allowed interval and, if optional, its default."""
-
-    unit: str
-    lo: float
-    hi: float
-    lo_open: bool = False
-    default: float | None = None
-    optional: bool = False  # optional without a default: absent means "derive it"
-
-    @property
-    def required(self) -> bool:
-        return self.default is None and not self.optional
-
-    def interval(self) -> str:
-        left = "(" if self.lo_open else "["
-        hi = "inf" if math.isinf(self.hi) else f"{self.hi:g}"
-        unit = f" {self.unit}" if self.unit else ""
-        return f"{left}{self.lo:g}, {hi}]{unit}"
-
-    def contains(self, x: float) -> bool:
-        above = x > self.lo if self.lo_open else x >= self.lo
-        return above and x <= self.hi
-
-
-_POS = {"lo": 0.0, "lo_open": True}
-
-TORSO_KEYS: dict[str, _Num] = {
-    "lean_forward_deg": _Num("deg", hi=90.0, **_POS),
-    "lean_backward_deg": _Num("deg", hi=90.0, **_POS),
-    "lean_side_deg": _Num("deg", hi=90.0, **_POS),
-    "max_torque_nm": _Num("N m", hi=500.0, **_POS),
-    "max_lean_rate_deg_s": _Num("deg/s", hi=1000.0, **_POS),
-    "twist_deg": _Num("deg", hi=180.0, **_POS),
-    "twist_rate_deg_s": _Num("deg/s", hi=1000.0, **_POS),
-    "twist_time_constant_s": _Num("s", hi=2.0, default=DEFAULT_TWIST_TIME_CONSTANT_S, **_POS),
-    "soft_limit_stiffness_nm_per_rad": _Num(
-        "N m/rad", hi=1e5, default=DEFAULT_SOFT_LIMIT_STIFFNESS_NM_PER_RAD, **_POS
-    ),
-}
-NEUROMUSCULAR_KEYS: dict[str, _Num] = {
-    "kp_nm_per_rad": _Num("N m/rad", hi=1e4, **_POS),
-    "kd_nm_s_per_rad": _Num("N m s/rad", lo=0.0, hi=1e3),
-}
-NOISE_KEYS: dict[str, _Num] = {"lean_deg": _Num("deg", lo=0.0, hi=10.0)}
-SENSITIVITY_KEYS: dict[str, _Num] = {
-    "nu_p": _Num("", lo=0.0, hi=1.0),
-    "nu_i": _Num("1/s", lo=0.0, hi=1.0),
-    "nu": _Num("", lo=0.0, hi=1.0),
-    "nu_z": _Num("", lo=0.0, hi=1.0),
-}
-SECTIONS: dict[str, dict[str, _Num]] = {
-    "torso": TORSO_KEYS,
-    "neuromuscular": NEUROMUSCULAR_KEYS,
-    "noise": NOISE_KEYS,
-    "sensitivities": SENSITIVITY_KEYS,
-}
-TOP_NUMBERS: dict[str, _Num] = {
-    "mass_kg": _Num("kg", lo=30.0, hi=200.0),
-    "height_m": _Num("m", lo=1.0, hi=2.2),
-    "reaction_delay_s": _Num("s", lo=0.0, hi=2.0),
-    "cruise_speed_mps": _Num("m/s", hi=2.0, **_POS),  # 2.0 m/s ≙ φ̇_max = 17.6 rad/s
-    "tau_p_ref_nm": _Num("N m", hi=500.0, optional=True, **_POS),
-}
-TOP_STRINGS: dict[str, tuple[str, ...] | None] = {
-    "name": None,
-    "description": None,
-    "group": GROUPS,
-    "experience": EXPERIENCES,
-}
-OPTIONAL_TOP = frozenset({"description", "tau_p_ref_nm"})
-TOP_KEYS: tuple[str, ...] = (
-    "name",
-    "description",
-    "group",
-    "experience",
-    "mass_kg",
-    "height_m",
-    "torso",
-    "reaction_delay_s",
-    "neuromuscular",
-    "cruise_speed_mps",
-    "noise",
-    "sensitivities",
-    "tau_p_ref_nm",
-)
+    require_content(doc, "expected a rider profile mapping (rider_models/README.md)")
+    return validate(ProfileFile, doc).build(doc.source, doc.text)
 
 
 def parse_profile(
@@ -555,153 +422,10 @@ def parse_profile(
     Raises
     ------
     ConfigError
-        At the first fault: unknown key (with a "did you mean"), missing key, wrong type,
-        value outside its range or not one of the allowed words.
+        At the first fault, in the words every file kind uses
+        (:mod:`pure_courses.config.base`).
     """
-    if data is None:
-        raise ConfigError(source, "", "is empty; expected a rider profile mapping")
-    top = _mapping(data, "", TOP_KEYS, source)
-    _check_unknown(top, "", TOP_KEYS, source)
-    for key in TOP_KEYS:
-        if key not in top and key not in OPTIONAL_TOP:
-            raise ConfigError(source, key, f"missing required key ({_expects(key)})")
-    strings = {k: _string(top, k, source) for k in TOP_STRINGS if k in top}
-    nums = {k: _number(top, k, spec, source) for k, spec in TOP_NUMBERS.items()}
-    sec = {name: _section(top, name, keys, source) for name, keys in SECTIONS.items()}
-    t = sec["torso"]
-    torso = TorsoCapability(
-        lean_forward_rad=math.radians(t["lean_forward_deg"]),
-        lean_backward_rad=math.radians(t["lean_backward_deg"]),
-        lean_side_rad=math.radians(t["lean_side_deg"]),
-        max_torque_nm=t["max_torque_nm"],
-        max_lean_rate_rad_s=math.radians(t["max_lean_rate_deg_s"]),
-        twist_rad=math.radians(t["twist_deg"]),
-        twist_rate_rad_s=math.radians(t["twist_rate_deg_s"]),
-        twist_time_constant_s=t["twist_time_constant_s"],
-        soft_limit_stiffness_nm_per_rad=t["soft_limit_stiffness_nm_per_rad"],
-    )
-    tau_p_ref = nums["tau_p_ref_nm"]
-    if tau_p_ref is None:
-        tau_p_ref = derived_tau_p_ref_nm(
-            nums["mass_kg"], nums["height_m"], torso.lean_forward_rad, torso.max_torque_nm
-        )
-    elif tau_p_ref > torso.max_torque_nm:
-        raise ConfigError(
-            source,
-            "tau_p_ref_nm",
-            f"must not exceed torso.max_torque_nm ({torso.max_torque_nm:g} N m), since "
-            f"tau_p = -tau_R cannot be larger; got {tau_p_ref:g}",
-        )
-    return RiderProfile(
-        name=strings["name"],
-        group=strings["group"],
-        experience=strings["experience"],
-        mass_kg=nums["mass_kg"],
-        height_m=nums["height_m"],
-        torso=torso,
-        reaction_delay_s=nums["reaction_delay_s"],
-        neuromuscular=Neuromuscular(**sec["neuromuscular"]),
-        cruise_speed_mps=nums["cruise_speed_mps"],
-        noise=Noise(lean_rad=math.radians(sec["noise"]["lean_deg"])),
-        sensitivities=Sensitivities(**sec["sensitivities"]),
-        tau_p_ref_nm=tau_p_ref,
-        description=strings.get("description", ""),
-        source_path=source,
-        source_text=text,
-    )
-
-
-def _join(path: str, key: str) -> str:
-    return f"{path}.{key}" if path else key
-
-
-def _kind(value: Any) -> str:
-    if isinstance(value, bool):
-        return f"boolean {str(value).lower()}"
-    if isinstance(value, int | float):
-        return f"number {value!r}"
-    if isinstance(value, str):
-        return f"string {value!r}"
-    if value is None:
-        return "nothing (null)"
-    if isinstance(value, Mapping):
-        return "a mapping"
-    if isinstance(value, list | tuple):
-        return "a list"
-    return type(value).__name__
-
-
-def _mapping(value: Any, path: str, keys: tuple[str, ...], source: str) -> Mapping[str, Any]:
-    if not isinstance(value, Mapping):
-        if path:
-            message = f"expected a mapping with keys {', '.join(keys)}; got {_kind(value)}"
-        else:
-            message = (
-                f"expected a rider profile mapping (rider_models/README.md); got {_kind(value)}"
-            )
-        raise ConfigError(source, path, message)
-    return value
-
-
-def _check_unknown(
-    data: Mapping[str, Any], path: str, allowed: tuple[str, ...], source: str
-) -> None:
-    # Checked before missing keys: a typo is the likeliest reason a required key looks missing.
-    for key in data:
-        if key not in allowed:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else f"valid keys: {', '.join(allowed)}"
-            raise ConfigError(source, _join(path, str(key)), f"unknown key; {hint}")
-
-
-def _expects(key: str) -> str:
-    if key in TOP_NUMBERS:
-        return f"a number in {TOP_NUMBERS[key].interval()}"
-    if key in SECTIONS:
-        return f"a mapping with keys {', '.join(SECTIONS[key])}"
-    words = TOP_STRINGS.get(key)
-    return f"one of {', '.join(words)}" if words else "a non-empty string"
-
-
-def _string(data: Mapping[str, Any], key: str, source: str) -> str:
-    value = data[key]
-    words = TOP_STRINGS[key]
-    if not isinstance(value, str) or (key == "name" and not value.strip()):
-        raise ConfigError(source, key, f"expected {_expects(key)}; got {_kind(value)}")
-    if words is not None and value not in words:
-        close = difflib.get_close_matches(value, words, n=1, cutoff=0.5)
-        hint = f"; did you mean '{close[0]}'?" if close else ""
-        raise ConfigError(source, key, f"must be one of {', '.join(words)}; got {value!r}{hint}")
-    return value
-
-
-def _number(
-    data: Mapping[str, Any], key: str, spec: _Num, source: str, path: str = ""
-) -> float | None:
-    """The value of a numeric key as float; its default (None if it has none) when absent."""
-    where = _join(path, key)
-    if key not in data:
-        if spec.required:
-            message = f"missing required key (a number in {spec.interval()})"
-            raise ConfigError(source, where, message)
-        return spec.default
-    value = data[key]
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        message = f"expected a number in {spec.interval()}; got {_kind(value)}"
-        raise ConfigError(source, where, message)
-    x = float(value)
-    if not math.isfinite(x) or not spec.contains(x):
-        raise ConfigError(source, where, f"must be in {spec.interval()}; got {value!r}")
-    return x
-
-
-def _section(
-    top: Mapping[str, Any], name: str, keys: dict[str, _Num], source: str
-) -> dict[str, Any]:
-    names = tuple(keys)
-    data = _mapping(top[name], name, names, source)
-    _check_unknown(data, name, names, source)
-    return {k: _number(data, k, spec, source, path=name) for k, spec in keys.items()}
+    return _from_document(Document(source, data, {}, text))
 
 
 def _deg(x_rad: float) -> float:

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import dataclasses
 import gzip
-import itertools
+import io
 import json
 import typing
 import warnings
@@ -40,8 +40,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import pure_courses
-from pure_courses.course import Course, parse_course
-from pure_courses.course.schema import load_yaml
+from pure_courses.config.reader import Document, parse_yaml
+from pure_courses.course import Course
 from pure_courses.errors import ConfigError
 from pure_courses.rider.profile import RiderProfile, parse_profile, profile_from_text
 
@@ -61,20 +61,7 @@ __all__ = [
 
 RECORDING_FORMAT = "pure-courses-recording"
 RECORDING_FORMAT_VERSION = 1
-_REQUIRED = (
-    "format",
-    "format_version",
-    "package_version",
-    "course",
-    "profile",
-    "scheme",
-    "sensitivities",
-    "seed",
-    "sim_config",
-    "rider_every",
-    "targets",
-)
-_COLUMNS = ("step", "lean_f", "lean_l", "twist")
+MAX_RECORDING_BYTES = 200_000_000  # a 10-minute run at 1 kHz is ~60 MB of JSON
 
 
 @dataclass(frozen=True)
@@ -140,10 +127,11 @@ class Recording:
     def course(self) -> Course:
         """The recorded course, parsed again (its own one-line errors on a bad text)."""
         label = f"{self.source_path} [course {self.course_source}]"
+        from pure_courses.config.course import course_from_document, course_from_mapping
+
         if self.course_text:
-            data = load_yaml(self.course_text, label)
-            return parse_course(data, label, self.course_text)
-        return parse_course(self.course_data or {}, label)
+            return course_from_document(parse_yaml(self.course_text, label))
+        return course_from_mapping(self.course_data or {}, label)
 
     def profile(self) -> RiderProfile:
         """The recorded rider profile, parsed again."""
@@ -201,6 +189,11 @@ def config_from_dict(cls: type, data: Any, source: str = "<recording>", key: str
     ConfigError
         On unknown keys or a value that is not a mapping where a dataclass is expected.
     """
+    if key == "sim_config" and getattr(cls, "__name__", "") == "SimConfig":
+        from pure_courses.config.base import validate
+        from pure_courses.config.record import SimConfigFile
+
+        validate(SimConfigFile, Document(source, data, {}), prefix=key)
     if not isinstance(data, dict):
         raise ConfigError(source, key, f"expected a mapping for {cls.__name__}")
     hints = typing.get_type_hints(cls)
@@ -367,10 +360,13 @@ def save_recording(recording: Recording, path: str | Path) -> None:
         path.write_text(text, encoding="utf-8")
 
 
-def _read_document(path: Path) -> Any:
+def _read_document(path: Path) -> Document:
+    from pure_courses.config.reader import parse_json
+
     source = str(path)
     try:
-        raw = path.read_bytes()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_RECORDING_BYTES + 1)
     except FileNotFoundError:
         raise ConfigError(source, "", "no such file") from None
     except IsADirectoryError:
@@ -379,28 +375,22 @@ def _read_document(path: Path) -> Any:
         raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None
     if raw[:2] == b"\x1f\x8b":
         try:
-            raw = gzip.decompress(raw)
+            with gzip.GzipFile(fileobj=io.BytesIO(raw)) as fh:
+                raw = fh.read(MAX_RECORDING_BYTES + 1)  # a gzip bomb stops here
         except (OSError, EOFError) as err:
             raise ConfigError(source, "", f"broken gzip data: {err}") from None
+    if len(raw) > MAX_RECORDING_BYTES:
+        raise ConfigError(source, "", f"is larger than {MAX_RECORDING_BYTES} bytes")
     try:
-        return json.loads(raw.decode("utf-8"))
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(source, "", "not a pure-courses recording (not UTF-8 JSON)") from None
-    except json.JSONDecodeError as err:
-        raise ConfigError(
-            source,
-            "",
-            f"not a pure-courses recording (invalid JSON at line {err.lineno}: {err.msg})",
-        ) from None
-
-
-def _check(cond: bool, source: str, key: str, message: str) -> None:
-    if not cond:
-        raise ConfigError(source, key, message)
-
-
-def _number(x: Any) -> bool:
-    return isinstance(x, int | float) and not isinstance(x, bool)
+    try:
+        return parse_json(text, source, max_chars=MAX_RECORDING_BYTES)
+    except ConfigError as err:
+        if err.key:
+            raise
+        raise ConfigError(source, "", f"not a pure-courses recording: {err.message}") from None
 
 
 def load_recording(path: str | Path) -> Recording:
@@ -410,110 +400,44 @@ def load_recording(path: str | Path) -> Recording:
     ------
     ConfigError
         One line naming the file, the key and the fault: missing file, not JSON, another
-        format, missing keys, columns of different lengths or non-numeric targets.
+        format, missing keys, columns of different lengths, non-numeric or non-finite targets,
+        simulation rates out of range (:mod:`pure_courses.config.record`).
     """
+    from pure_courses.config.base import validate
+    from pure_courses.config.record import RecordingFile
+
     path = Path(path)
-    source = str(path)
     doc = _read_document(path)
-    _check(isinstance(doc, dict), source, "", "not a pure-courses recording (expected an object)")
-    _check(
-        doc.get("format") == RECORDING_FORMAT,
-        source,
-        "format",
-        f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})",
-    )
-    for key in _REQUIRED:
-        _check(key in doc, source, key, "missing required key")
-    version = doc["format_version"]
-    _check(
-        version == RECORDING_FORMAT_VERSION,
-        source,
-        "format_version",
-        f"unsupported version {version!r}; this reader knows {RECORDING_FORMAT_VERSION}",
-    )
-    parts = {}
-    for part in ("course", "profile"):
-        value = doc[part]
-        _check(isinstance(value, dict), source, part, "expected a mapping with source, text")
-        has_text = isinstance(value.get("text"), str) and value["text"]
-        has_data = isinstance(value.get("data"), dict)
-        _check(has_text or has_data, source, f"{part}.text", "missing (nor is there data)")
-        parts[part] = value
-    targets = doc["targets"]
-    _check(isinstance(targets, dict), source, "targets", "expected a mapping of columns")
-    for col in _COLUMNS:
-        _check(isinstance(targets.get(col), list), source, f"targets.{col}", "missing column")
-    n = len(targets["step"])
-    for col in _COLUMNS[1:]:
-        _check(
-            len(targets[col]) == n,
-            source,
-            f"targets.{col}",
-            f"has {len(targets[col])} entries but targets.step has {n}",
+    if not isinstance(doc.data, dict):
+        raise ConfigError(str(path), "", "not a pure-courses recording (expected an object)")
+    if doc.data.get("format") != RECORDING_FORMAT:
+        raise ConfigError(
+            str(path),
+            "format",
+            f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})",
         )
-        bad = next((i for i, v in enumerate(targets[col]) if not _number(v)), None)
-        _check(bad is None, source, f"targets.{col}[{bad}]", "expected a number")
-    steps = targets["step"]
-    bad = next((i for i, v in enumerate(steps) if not isinstance(v, int) or v < 0), None)
-    _check(bad is None, source, f"targets.step[{bad}]", "expected a step index >= 0")
-    _check(
-        all(a < b for a, b in itertools.pairwise(steps)),
-        source,
-        "targets.step",
-        "step indices must increase",
-    )
-    every = doc["rider_every"]
-    _check(isinstance(every, int) and every >= 1, source, "rider_every", "expected an int >= 1")
-    sens = doc["sensitivities"]
-    _check(
-        isinstance(sens, dict) and all(_number(v) for v in sens.values()),
-        source,
-        "sensitivities",
-        "expected a mapping of numbers",
-    )
-    _check(isinstance(doc["scheme"], str), source, "scheme", "expected a scheme name")
-    _check(isinstance(doc["seed"], int), source, "seed", "expected an integer")
-    _check(isinstance(doc["sim_config"], dict), source, "sim_config", "expected a mapping")
-    course, profile = parts["course"], parts["profile"]
+    rec = validate(RecordingFile, doc)
+    t = rec.targets
     return Recording(
-        steps=tuple(steps),
-        targets=tuple(
-            (float(a), float(b), float(c))
-            for a, b, c in zip(targets["lean_f"], targets["lean_l"], targets["twist"], strict=True)
-        ),
-        course_source=str(course.get("source", "")),
-        course_text=course.get("text") or "",
-        course_data=course.get("data"),
-        profile_source=str(profile.get("source", "")),
-        profile_text=profile.get("text") or "",
-        profile_data=profile.get("data"),
-        scheme=doc["scheme"],
-        sensitivities={k: float(v) for k, v in sens.items()},
-        seed=doc["seed"],
-        sim_config=doc["sim_config"],
-        rider_every=every,
-        package_version=str(doc["package_version"]),
-        policy=str(doc.get("policy", "")),
-        result=doc.get("result"),
-        sensitivity_changes=_sensitivity_changes(doc.get("sensitivity_changes", []), source),
-        source_path=source,
+        steps=t.step,
+        targets=tuple(zip(t.lean_f, t.lean_l, t.twist, strict=True)),
+        course_source=rec.course.source,
+        course_text=rec.course.text,
+        course_data=rec.course.data,
+        profile_source=rec.profile.source,
+        profile_text=rec.profile.text,
+        profile_data=rec.profile.data,
+        scheme=rec.scheme,
+        sensitivities=dict(rec.sensitivities),
+        seed=rec.seed,
+        sim_config=doc.data["sim_config"],
+        rider_every=rec.rider_every,
+        package_version=rec.package_version,
+        policy=rec.policy,
+        result=rec.result,
+        sensitivity_changes=tuple((n, dict(m)) for n, m in rec.sensitivity_changes),
+        source_path=str(path),
     )
-
-
-def _sensitivity_changes(value: Any, source: str) -> tuple[tuple[int, dict[str, float]], ...]:
-    _check(isinstance(value, list), source, "sensitivity_changes", "expected a list")
-    out = []
-    for i, item in enumerate(value):
-        ok = (
-            isinstance(item, list)
-            and len(item) == 2
-            and isinstance(item[0], int)
-            and isinstance(item[1], dict)
-            and all(_number(v) for v in item[1].values())
-        )
-        _check(ok, source, f"sensitivity_changes[{i}]", "expected [step, {name: value}]")
-        out.append((item[0], {k: float(v) for k, v in item[1].items()}))
-    return tuple(out)
 
 
 class _SensitivityScript:

@@ -173,7 +173,7 @@ def _valid_doc(slalom) -> dict:
         (lambda d: d["targets"]["lean_f"].__setitem__(3, "x"), "targets.lean_f[3]", "a number"),
         (lambda d: d["targets"]["step"].reverse(), "targets.step", "must increase"),
         (lambda d: d["course"].pop("text"), "course.text", "missing"),
-        (lambda d: d.update(rider_every=0), "rider_every", "an int >= 1"),
+        (lambda d: d.update(rider_every=0), "rider_every", "must be between 1 and 1000, got 0"),
         (lambda d: d["sim_config"].update(warp=9), "sim_config.warp", "unknown key"),
     ],
 )
@@ -194,7 +194,7 @@ def test_unreadable_recordings(tmp_path):
     with pytest.raises(ConfigError, match="no such file"):
         load_recording(tmp_path / "missing.json")
     (tmp_path / "text.json").write_text("hello", encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"invalid JSON at line 1"):
+    with pytest.raises(ConfigError, match=r"invalid JSON: Expecting value \(line 1\)"):
         load_recording(tmp_path / "text.json")
     (tmp_path / "list.json").write_text("[]", encoding="utf-8")
     with pytest.raises(ConfigError, match="expected an object"):
