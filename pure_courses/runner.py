@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from pure_courses.course import Course, load_course
-from pure_courses.errors import PureCoursesError
+from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.paths import courses_dir
 from pure_courses.rider import RiderProfile, load_profile, make_policy
 from pure_courses.scoring import ScoreCard, ScoreKeeper
@@ -60,24 +60,24 @@ class RunSpec:
 def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
     """``NAME`` or a YAML/JSON policy file ``{name: NAME, option: value...}`` -> (name, options).
 
+    The options are checked against the policy's model (:mod:`pure_courses.config.policy`):
+    an unknown option, a timeline without points or a NaN lean is one ConfigError line.
     Lists in the options become tuples (so a run spec stays hashable).
     """
+    from pure_courses.config.policy import policy_options
+
     if not text.endswith((".yaml", ".yml", ".json")):
-        return text, {}
-    import yaml
+        try:
+            name, options = policy_options({"name": text}, "--policy")
+        except ConfigError as err:
+            key = "" if err.key == "name" else err.key  # the option names the policy itself
+            raise ConfigError(err.file, key, err.message) from None
+    else:
+        from pure_courses.config.kinds import read_document
 
-    from pure_courses.errors import ConfigError, read_text
-
-    try:
-        data = yaml.safe_load(read_text(text, "a policy file"))
-    except yaml.YAMLError as exc:
-        raise ConfigError(text, "", f"invalid YAML: {' '.join(str(exc).split())}") from None
-    if not isinstance(data, dict) or not isinstance(data.get("name"), str):
-        raise ConfigError(
-            text, "name", "a policy file is a mapping with the policy's name and its options"
-        )
-
-    return data["name"], {k: frozen(v) for k, v in data.items() if k != "name"}
+        doc = read_document(text, "a policy file")
+        name, options = policy_options(doc.data, doc.source, doc.lines)
+    return name, {k: frozen(v) for k, v in options.items()}
 
 
 def frozen(value: Any) -> Any:

@@ -27,16 +27,15 @@ Examples
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import yaml
-
-from pure_courses.errors import ConfigError, PureCoursesError, read_text
+from pure_courses.config.kinds import read_document
+from pure_courses.config.reader import Document
+from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.registry import register_policy
 
@@ -88,71 +87,41 @@ def _key_name(name: str) -> str:
     return key
 
 
+def _events(doc: Document) -> list[KeyEvent]:
+    from pure_courses.config.base import validate
+    from pure_courses.config.keys import KeyScriptFile
+
+    script = validate(KeyScriptFile, doc).root
+    events = [
+        KeyEvent(e.t, "down" if e.down is not None else "up", e.down or e.up or "") for e in script
+    ]
+    return sorted(events, key=lambda e: e.t)  # stable: equal times keep their order
+
+
 def parse_key_script(data: Any, source: str = "<key script>") -> list[KeyEvent]:
     """Validate a key script (a list of ``{t: seconds, down|up: key}``) into sorted events.
 
     Raises
     ------
     ConfigError
-        One line ``SOURCE: [i].key: message`` for the first fault.
+        One line ``SOURCE: [i].key: message`` for the first fault
+        (:mod:`pure_courses.config.keys`).
     """
-    if not isinstance(data, list):
-        kind = "a mapping" if isinstance(data, Mapping) else type(data).__name__
-        raise ConfigError(
-            source, "", f"expected a list of {{t: seconds, down|up: key}} entries; got {kind}"
-        )
-    events: list[KeyEvent] = []
-    for i, entry in enumerate(data):
-        where = f"[{i}]"
-        if not isinstance(entry, Mapping):
-            raise ConfigError(source, where, "expected a mapping {t: seconds, down|up: key}")
-        unknown = [k for k in entry if k not in ("t", "down", "up")]
-        if unknown:
-            raise ConfigError(
-                source, f"{where}.{unknown[0]}", "unknown key; valid keys: t, down, up"
-            )
-        if "t" not in entry:
-            raise ConfigError(source, f"{where}.t", "missing required key (a time >= 0, s)")
-        t = entry["t"]
-        if isinstance(t, bool) or not isinstance(t, int | float) or not math.isfinite(t) or t < 0:
-            raise ConfigError(source, f"{where}.t", f"expected a time >= 0 in seconds; got {t!r}")
-        actions = [a for a in ("down", "up") if a in entry]
-        if len(actions) != 1:
-            raise ConfigError(source, where, "needs exactly one of 'down' or 'up'")
-        action = actions[0]
-        key = entry[action]
-        if not isinstance(key, str) or key.lower() not in KEY_AXES:
-            raise ConfigError(
-                source, f"{where}.{action}", f"unknown key {key!r}; valid: {', '.join(KEY_NAMES)}"
-            )
-        events.append(KeyEvent(float(t), action, key.lower()))
-    return sorted(events, key=lambda e: e.t)  # stable: equal times keep their order
+    return _events(Document(source, data, {}))
 
 
 def load_key_script(path: str | Path) -> list[KeyEvent]:
-    """Read a key script from a YAML or JSON file (``.json`` is parsed as JSON).
+    """Read a key script from a YAML or JSON file (``.json`` is parsed as strict JSON).
 
     Raises
     ------
     ConfigError
         One line naming the file, the entry and the fault (missing file, syntax, content).
     """
-    path = Path(path)
-    source = str(path)
-    text = read_text(path, "a key script")
-    try:
-        if path.suffix.lower() == ".json":
-            data = json.loads(text)
-        else:
-            data = yaml.safe_load(text)
-    except json.JSONDecodeError as err:
-        raise ConfigError(source, "", f"invalid JSON at line {err.lineno}: {err.msg}") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark is not None else ""
-        problem = getattr(err, "problem", None) or "syntax error"
-        raise ConfigError(source, "", f"invalid YAML{where}: {problem}") from None
-    return parse_key_script(data, source)
+    doc = read_document(path, "a key script")
+    if doc.data is None:
+        raise ConfigError(doc.source, "", "the file is empty; expected a list of key events")
+    return _events(doc)
 
 
 @register_policy("keyboard")
