@@ -38,10 +38,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from pure_courses.control.schemes import SchemeError, run_sensitivities
-from pure_courses.errors import ConfigError, PureCoursesError, read_text
+from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.paths import courses_dir
 from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, course_path, run_once
 from pure_courses.scoring import METRIC_UNITS, PENALISED
@@ -79,7 +77,6 @@ COLUMNS = (
     *INFRACTION_COLUMNS,
     *(m for m in METRIC_UNITS if m != "time_s"),
 )
-_SPEC_KEYS = ("courses", "riders", "schemes", "seeds", "policy")
 
 
 @dataclass(frozen=True)
@@ -128,9 +125,12 @@ def parse_sweep(text: str, source: str = "--sweep") -> tuple[str, tuple[float, .
     return name, values
 
 
-def _expand_courses(patterns: Iterable[str], source: str) -> tuple[str, ...]:
+def _expand_courses(
+    patterns: Iterable[str], source: str, where: str | None = None
+) -> tuple[str, ...]:
     """Paths of the courses; ``source`` is the spec file or the option (``--courses``)."""
-    where = source if source.startswith("--") else f"{source}: courses"
+    if where is None:
+        where = source if source.startswith("--") else f"{source}: courses"
     out: list[str] = []
     for pat in patterns:
         if any(ch in pat for ch in "*?["):
@@ -146,28 +146,6 @@ def _expand_courses(patterns: Iterable[str], source: str) -> tuple[str, ...]:
     return tuple(out)
 
 
-def _check_grid(scheme: str, grid: dict, source: str, key: str) -> dict[str, tuple[float, ...]]:
-    try:
-        takes = run_sensitivities(scheme)
-    except SchemeError as err:
-        raise ConfigError(source, key, str(err)) from None
-    out = {}
-    for name, values in (grid or {}).items():
-        if name not in takes:
-            valid = ", ".join(takes)
-            raise ConfigError(
-                source, f"{key}.{name}", f"{scheme} has no sensitivity {name!r} (it uses: {valid})"
-            )
-        vals = values if isinstance(values, list | tuple) else [values]
-        for v in vals:
-            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= 1.0:
-                raise ConfigError(
-                    source, f"{key}.{name}", f"values must be numbers in [0, 1], got {v!r}"
-                )
-        out[name] = tuple(float(v) for v in vals)
-    return out
-
-
 def _relative_to(base: Path, pattern: str) -> str:
     """A relative path or glob in a spec file means next to that file when it exists there."""
     if Path(pattern).is_absolute():
@@ -179,71 +157,55 @@ def _relative_to(base: Path, pattern: str) -> str:
 
 
 def load_batch_spec(path: str | Path) -> BatchSpec:
-    """Read and validate a batch spec file (one-line errors naming the key)."""
-    source = str(path)
-    try:
-        data = yaml.safe_load(read_text(path, "a batch spec"))
-    except yaml.YAMLError as exc:
-        raise ConfigError(source, "", f"invalid YAML: {' '.join(str(exc).split())}") from None
-    if not isinstance(data, dict):
-        raise ConfigError(source, "", "expected a mapping with courses, riders, schemes, seeds")
-    import difflib
+    """Read and validate a batch spec file (:class:`pure_courses.config.batch.BatchFile`).
 
-    for key in data:
-        if key not in _SPEC_KEYS:
-            near = difflib.get_close_matches(str(key), _SPEC_KEYS, n=1)
-            hint = (
-                f"; did you mean {near[0]!r}?" if near else f"; valid keys: {', '.join(_SPEC_KEYS)}"
-            )
-            raise ConfigError(source, str(key), f"unknown key{hint}")
-    if "courses" not in data:
-        raise ConfigError(
-            source, "courses", "missing required key (a list of course files or globs)"
-        )
-    courses = data["courses"]
-    if isinstance(courses, str):
-        courses = [courses]
+    Raises
+    ------
+    ConfigError
+        One line ``FILE: key.path: message (line N)``.
+    """
+    from pure_courses.config.base import validate
+    from pure_courses.config.batch import BatchFile
+    from pure_courses.config.kinds import read_document, require_content
+
+    doc = read_document(path, "a batch spec")
+    require_content(doc, "a batch spec needs at least courses")
+    spec = validate(BatchFile, doc)
     base = Path(path).parent
-    pats = [_relative_to(base, str(p)) for p in courses]
-    riders = data.get("riders", ["nominal"])
-    if isinstance(riders, str):
-        riders = [riders]
-    schemes_raw = data.get("schemes", {"hacs3": {}})
-    if isinstance(schemes_raw, list):
-        schemes_raw = {key_0: {} for key_0 in schemes_raw}
-    if not isinstance(schemes_raw, dict):
-        raise ConfigError(source, "schemes", "expected a mapping scheme -> {sensitivity: [values]}")
-    schemes = {
-        name: _check_grid(name, grid, source, f"schemes.{name}")
-        for name, grid in schemes_raw.items()
-    }
-    seeds = data.get("seeds", 1)
-    if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
-        raise ConfigError(source, "seeds", f"expected a whole number >= 1, got {seeds!r}")
-    pol = data.get("policy", "scripted")
+    for i, pattern in enumerate(spec.courses):
+        try:
+            _expand_courses([_relative_to(base, pattern)], doc.source, where="")
+        except PureCoursesError as err:
+            line = doc.line_of(f"courses[{i}]")
+            message = str(err).removeprefix(": ") + (f" (line {line})" if line else "")
+            raise ConfigError(doc.source, f"courses[{i}]", message) from None
+    courses = _expand_courses([_relative_to(base, p) for p in spec.courses], doc.source)
+    pol = spec.policy
     if isinstance(pol, str) and pol.endswith((".yaml", ".yml", ".json")):
         pol = _relative_to(base, pol)
-    policy, options = _policy(pol, source)
+    policy, options = _policy(pol, doc.source, doc.lines)
     return BatchSpec(
-        courses=_expand_courses(pats, source),
-        riders=tuple(str(r) for r in riders),
-        schemes=schemes,
-        seeds=seeds,
+        courses=courses,
+        riders=spec.riders,
+        schemes={k: dict(v) for k, v in spec.schemes.items()},
+        seeds=spec.seeds,
         policy=policy,
         policy_options=options,
     )
 
 
-def _policy(value: Any, source: str) -> tuple[str, tuple[tuple[str, Any], ...]]:
+def _policy(
+    value: Any, source: str, lines: dict[str, int] | None = None
+) -> tuple[str, tuple[tuple[str, Any], ...]]:
     """``policy: NAME``, ``policy: FILE.yaml`` or ``policy: {name: NAME, option: value...}``."""
+    from pure_courses.config.policy import policy_options
     from pure_courses.runner import frozen, load_policy_spec
 
     if isinstance(value, str):
         name, options = load_policy_spec(value)
-        return name, tuple(sorted(options.items()))
-    if isinstance(value, dict) and isinstance(value.get("name"), str):
-        return value["name"], tuple(sorted((k, frozen(v)) for k, v in value.items() if k != "name"))
-    raise ConfigError(source, "policy", "expected a policy name or {name: NAME, options...}")
+    else:
+        name, options = policy_options(value, source, lines, prefix="policy")
+    return name, tuple(sorted((k, frozen(v)) for k, v in options.items()))
 
 
 def spec_from_options(

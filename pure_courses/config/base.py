@@ -46,6 +46,8 @@ def describe_value(value: Any) -> str:
         return "an empty value (null)"
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
+    if isinstance(value, int) and abs(value) < 10**15:
+        return f"number {value}"
     if isinstance(value, int | float):
         return f"number {format_number(value)}"
     if isinstance(value, str):

@@ -7,13 +7,11 @@ the rider's lower body, which moves with the seat.
 
 from __future__ import annotations
 
-from dataclasses import MISSING, dataclass, fields, replace
+from dataclasses import dataclass, replace
 from functools import lru_cache
 from importlib import resources
 
-import yaml
-
-from pure_courses.errors import ConfigError, read_text
+from pure_courses.config.kinds import read_document
 
 __all__ = [
     "UPPER_BODY_MASS_FRACTION",
@@ -178,46 +176,23 @@ class BallbotParams:
         return self.drivetrain.footprint_radius_m
 
 
-def _drivetrain_from_mapping(data: object, source: str) -> Drivetrain:
-    if not isinstance(data, dict):
-        raise ConfigError(source, "", "expected a mapping of drivetrain parameters")
-    names = {f.name for f in fields(Drivetrain)}
-    unknown = sorted(set(data) - names)
-    if unknown:
-        raise ConfigError(
-            source, unknown[0], f"unknown key; valid keys: {', '.join(sorted(names))}"
-        )
-    required = {f.name for f in fields(Drivetrain) if f.default is MISSING}
-    missing = sorted(required - set(data))
-    if missing:
-        raise ConfigError(source, missing[0], "missing required key")
-    values = {}
-    for name, value in data.items():
-        if name == "wheel_azimuths_deg":
-            if not (isinstance(value, list) and len(value) == 3):
-                raise ConfigError(source, name, "expected a list of three angles in degrees")
-            values[name] = tuple(float(v) for v in value)
-        else:
-            if isinstance(value, bool) or not isinstance(value, int | float):
-                raise ConfigError(source, name, f"expected a number, got {value!r}")
-            values[name] = float(value)
-    return Drivetrain(**values)
-
-
 @lru_cache(maxsize=8)
 def load_drivetrain(path: str | None = None) -> Drivetrain:
-    """Load drivetrain parameters from YAML (default: the packaged nominal PURE-like set)."""
+    """Load drivetrain parameters from YAML (default: the packaged nominal PURE-like set).
+
+    The file is checked by :class:`pure_courses.config.drivetrain.DrivetrainFile` (units and
+    ranges per key); a fault is one ConfigError line.
+    """
+    from pure_courses.config.base import validate
+    from pure_courses.config.drivetrain import DrivetrainFile
+    from pure_courses.config.reader import parse_yaml
+
     if path is None:
         text = resources.files("pure_courses").joinpath("data/drivetrain.yaml").read_text()
-        source = "pure_courses/data/drivetrain.yaml"
+        doc = parse_yaml(text, "pure_courses/data/drivetrain.yaml")
     else:
-        source = str(path)
-        text = read_text(path, "a drivetrain file")
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ConfigError(source, "", f"invalid YAML: {exc}".replace("\n", " ")) from None
-    return _drivetrain_from_mapping(data, source)
+        doc = read_document(path, "a drivetrain file")
+    return Drivetrain(**validate(DrivetrainFile, doc).model_dump())
 
 
 def params_for_rider(
