@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # Braking test (SPEC §7): accelerate along a 2.4 m x 4.8 m taped lane until the indicator
 # disc turns red (speed above 1.4 m/s), then brake to rest without leaving the lane.
 # The start sits 0.5 m inside the near end (room to roll back as the ballbot tips forward),

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # Straight ahead along an 8 m taped hallway, 1.2 m wide.
 name: hallway-forward
 description: Ride straight ahead along an 8 m taped hallway, 1.2 m wide

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # Composite indoor course: leave room A through a 0.9 m doorway, ride up a 1.2 m walled
 # corridor, turn right, enter room B through a second 0.9 m doorway, go round a cabinet
 # (south of it, past a taped wet-floor patch) and stop at the goal.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # A projected disc (radius 0.3 m) sweeps back and forth across the hallway at 1.7 m/s,
 # 5.4 m end to end (period 6.35 s). Wait until it has passed, then cross behind it.
 name: projected-sweep

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # Sideways translation: face north the whole way and move 6 m east (to the rider's right)
 # along a taped hallway, 1.2 m wide. route_heading: hold keeps the start heading.
 name: sideways

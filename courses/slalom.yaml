@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # Slalom between four solid obstacles (circle, box, polygon, circle) 3 m apart on the lane's
 # centre line, inside a 3 m wide taped lane. Each gap between an obstacle and the tape is
 # at least 1.25 m; the gates make the rider pass left, right, left, right.

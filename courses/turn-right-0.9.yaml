@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/course.schema.json
 # 90-degree right turn in a taped hallway 0.9 m wide: 3.1 m up, turn, 3.3 m east.
 # The corner is mitred, so the free width is 0.9 m through the turn too.
 name: turn-right-0.9

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/keys.schema.json
 # Key script of the README's practice-mode pictures (simulated seconds), projected-sweep course:
 # roll up to the disc's path, brake and wait while it sweeps past, then cross behind it.
 - {t: 0.5, down: w}

@@ -17,7 +17,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from pure_courses.control.schemes import scheme_names
-from pure_courses.course import course_json_schema, list_courses, load_course, validate_paths
+from pure_courses.course import list_courses, load_course
 from pure_courses.errors import PureCoursesError
 from pure_courses.paths import courses_dir, rider_models_dir
 
@@ -31,10 +31,10 @@ EXIT_INTERRUPTED = 130  # as a shell reports a SIGINT
 _EPILOG = """\
 examples:
   pure-courses validate courses/              check every shipped course
-  pure-courses validate my-course.yaml        check one file; a fault prints as
-                                              FILE: key.path: message (line N)
+  pure-courses validate my-course.yaml        check one file of any kind; a fault prints
+                                              as FILE: key.path: message (line N)
   pure-courses list                           shipped courses, rider profiles, control schemes
-  pure-courses schema > course.schema.json    JSON Schema of the course format (for editors)
+  pure-courses schema profile                 JSON Schema of a file kind (for editors)
 
 The course format is documented in courses/README.md. Exit codes: 0 success, 2 a user error
 (bad file, bad argument), 130 interrupted (Ctrl-C).
@@ -43,26 +43,33 @@ The course format is documented in courses/README.md. Exit codes: 0 success, 2 a
 
 # --- validate ---------------------------------------------------------------------------------
 
+_KINDS = ("course", "profile", "batch", "keys", "policy", "record", "drivetrain")
+
 
 def _add_validate(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "validate",
-        help="check course files",
-        description="Check course files. Prints 'ok  PATH  (name)' for each valid course\n"
-        "and one 'FILE: key.path: message' line on stderr for each invalid one;\n"
-        "exits with 2 if any is invalid.",
-        epilog="example:\n  pure-courses validate courses/ my-course.yaml",
+        help="check courses, rider profiles, batch specs, key scripts, policy and record files",
+        description="Check files of any kind a user writes. The kind is told from the content\n"
+        "(or given with --kind). Prints 'ok  PATH  (kind: name)' for each valid file and one\n"
+        "'FILE: key.path: message (line N)' line on stderr for each invalid one; exits with 2\n"
+        "if any is invalid.",
+        epilog="examples:\n  pure-courses validate courses/ rider_models/\n"
+        "  pure-courses validate --kind keys docs/practice-keys.yaml",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("paths", nargs="+", metavar="PATH", help="course file or directory of them")
+    p.add_argument("paths", nargs="+", metavar="PATH", help="file, or directory of them")
+    p.add_argument("--kind", choices=_KINDS, help="check as this kind (default: from content)")
     p.set_defaults(func=_run_validate)
 
 
 def _run_validate(args: argparse.Namespace) -> int:
+    from pure_courses.config.check import check_paths
+
     status = EXIT_OK
-    for result in validate_paths(args.paths):
-        if result.course is not None:
-            print(f"ok  {result.path}  ({result.course.name})")
+    for result in check_paths(args.paths, args.kind):
+        if result.ok:
+            print(f"ok  {result.path}  ({result.kind}: {result.name})")
         else:
             print(_one_line(str(result.error)), file=sys.stderr)
             status = EXIT_USER_ERROR
@@ -109,21 +116,35 @@ def _run_list(args: argparse.Namespace) -> int:
 # --- schema -----------------------------------------------------------------------------------
 
 
+def _indent(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
+    if not 0 <= value <= 8:
+        raise argparse.ArgumentTypeError(f"must be between 0 and 8, got {value}")
+    return value
+
+
 def _add_schema(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "schema",
-        help="print the JSON Schema of the course format",
-        description="Print the JSON Schema (draft 2020-12) of course files, with\n"
-        "descriptions, units and defaults, for editor autocompletion.",
-        epilog="example:\n  pure-courses schema > course.schema.json",
+        help="print the JSON Schema of a file kind (course, profile, batch, keys, policy, record)",
+        description="Print the JSON Schema (draft 2020-12) of a file kind, with descriptions,\n"
+        "units, ranges and defaults, for editor autocompletion. The repository's schemas/\n"
+        "holds each; shipped YAML files point at them on their first line.",
+        epilog="example:\n  pure-courses schema profile > profile.schema.json",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    p.add_argument("--indent", type=int, default=2, help="JSON indentation (default: 2)")
+    p.add_argument("kind", nargs="?", default="course", choices=_KINDS, help="default: course")
+    p.add_argument("--indent", type=_indent, default=2, help="JSON indentation, 0-8 (default: 2)")
     p.set_defaults(func=_run_schema)
 
 
 def _run_schema(args: argparse.Namespace) -> int:
-    print(json.dumps(course_json_schema(), indent=args.indent, ensure_ascii=False))
+    from pure_courses.config.schemas import json_schema
+
+    print(json.dumps(json_schema(args.kind), indent=args.indent, ensure_ascii=False))
     return EXIT_OK
 
 

@@ -72,8 +72,19 @@ def add_rider_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--nu-z", dest="nu_z", type=_sensitivity, help="spin sensitivity in [0, 1]")
     p.add_argument(
-        "--seed", type=int, default=0, help="seed of sensor and rider noise (default: 0)"
+        "--seed", type=_seed, default=0, help="seed of sensor and rider noise (default: 0)"
     )
+
+
+def _seed(text: str) -> int:
+    """A seed that fits the simulation's 64-bit integer (larger ones overflowed)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text[:40]!r}") from None
+    if not -(2**63) <= value < 2**63:
+        raise argparse.ArgumentTypeError(f"must be between {-(2**63)} and {2**63 - 1}")
+    return value
 
 
 def sensitivities_from(args: argparse.Namespace) -> dict[str, float]:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Rider profile (SPEC.md §6.1); fields, units and ranges in rider_models/README.md.
 name: ab-experienced
 description: "Able-bodied rider practised on PURE: fast reactions, brisk cruise."

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Rider profile (SPEC.md §6.1); fields, units and ranges in rider_models/README.md.
 name: light
 description: "Light end of the robustness range (SPEC.md §5.1: 50-79 kg, 1.60-1.78 m)."

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/profile.schema.json
 # Rider profile (SPEC.md §6.1); fields, units and ranges in rider_models/README.md.
 name: nominal
 description: "Nominal tuning rider of SPEC.md §5.1 (60 kg, 1.80 m); generous range of motion."

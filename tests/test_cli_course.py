@@ -31,7 +31,7 @@ def test_validate_directory_prints_ok_per_course(capsys: pytest.CaptureFixture[s
     assert err == ""
     lines = out.splitlines()
     paths = list_courses(courses_dir())
-    assert lines == [f"ok  {p}  ({load_course(p).name})" for p in paths]
+    assert lines == [f"ok  {p}  (course: {load_course(p).name})" for p in paths]
 
 
 def test_validate_mixed_good_and_bad(capsys: pytest.CaptureFixture[str]) -> None:
@@ -39,7 +39,7 @@ def test_validate_mixed_good_and_bad(capsys: pytest.CaptureFixture[str]) -> None
     bad = MALFORMED / "negative_width.yaml"
     assert cli.main(["validate", str(good), str(bad), "no/such.yaml"]) == 2
     out, err = capsys.readouterr()
-    assert out == f"ok  {good}  (slalom)\n"
+    assert out == f"ok  {good}  (course: slalom)\n"
     assert err.splitlines() == [
         f"{bad}: hallways[0].width: must be > 0 and <= 100 m, got -0.6 (line 12)",
         "no/such.yaml: no such file",
@@ -109,7 +109,11 @@ def test_module_and_console_script_run() -> None:
         text=True,
         timeout=60,
     )
-    assert proc.returncode == 0 and proc.stdout.startswith("ok  ") and "(indoor)" in proc.stdout
+    assert (
+        proc.returncode == 0
+        and proc.stdout.startswith("ok  ")
+        and "(course: indoor)" in proc.stdout
+    )
     script = Path(sys.executable).parent / "pure-courses"
     if not script.exists():
         pytest.skip("console script not installed next to the interpreter")

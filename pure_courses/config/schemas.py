@@ -87,3 +87,33 @@ def course_json_schema() -> dict[str, Any]:
     ['name', 'arena', 'start', 'route', 'goal']
     """
     return json_schema("course")
+
+
+def schema_text(kind: str) -> str:
+    """The committed form of a schema: 2-space JSON, UTF-8, one trailing newline."""
+    import json
+
+    return json.dumps(json_schema(kind), indent=2, ensure_ascii=False) + "\n"
+
+
+def write_schemas(directory: str) -> list[str]:
+    """Write ``KIND.schema.json`` for every kind into ``directory``; return the paths.
+
+    ``python -m pure_courses.config.schemas schemas/`` regenerates the repository's copies.
+    """
+    from pathlib import Path
+
+    out = []
+    for kind in KINDS:
+        path = Path(directory) / f"{kind}.schema.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(schema_text(kind), encoding="utf-8")
+        out.append(str(path))
+    return out
+
+
+if __name__ == "__main__":
+    import sys
+
+    for written in write_schemas(sys.argv[1] if len(sys.argv) > 1 else "schemas"):
+        print(written)

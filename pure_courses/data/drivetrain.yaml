@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../schemas/drivetrain.schema.json
 # Nominal PURE-like drivetrain (SPEC.md §3.1). Estimates from public sources; SI units.
 # Loaded by pure_courses.model.params.load_drivetrain() into a frozen Drivetrain dataclass.
 ball_radius_m: 0.11363636363636363        # r: 2.0 m/s of travel at 17.6 rad/s of ball rate

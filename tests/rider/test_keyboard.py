@@ -182,12 +182,20 @@ def test_restart_rewinds_the_key_script():
         ("[{t: 1, down: x}]", "[0].down", "unknown value 'x'; valid values: w, up"),
         ("[{down: w}]", "[0].t", "missing required key: simulated time of the event, s (line 1)"),
         ("[{t: -1, down: w}]", "[0].t", "must be between 0 and 3600 s, got -1 (line 1)"),
-        ("[{t: soon, down: w}]", "[0].t", "expected a number (s, between 0 and 3600), got string 'soon'"),
+        (
+            "[{t: soon, down: w}]",
+            "[0].t",
+            "expected a number (s, between 0 and 3600), got string 'soon'",
+        ),
         ("[{t: 1, down: w, up: w}]", "[0]", "exactly one of 'down' or 'up'"),
         ("[{t: 1}]", "[0]", "exactly one of 'down' or 'up'"),
         ("[{t: 1, press: w}]", "[0].press", "unknown key; valid keys here: t, down, up"),
         ("[3]", "[0]", "expected a mapping {t: seconds, down|up: key}, got number 3 (line 1)"),
-        ("[{t: 1, down: w}", "", "YAML syntax error: expected ',' or ']', but got '<stream end>' (line 1)"),
+        (
+            "[{t: 1, down: w}",
+            "",
+            "YAML syntax error: expected ',' or ']', but got '<stream end>' (line 1)",
+        ),
     ],
 )
 def test_malformed_key_scripts_give_one_line_errors(tmp_path, text, key, message):
@@ -207,7 +215,10 @@ def test_missing_and_bad_json_key_scripts(tmp_path):
         load_key_script(tmp_path / "nope.yaml")
     bad = tmp_path / "keys.json"
     bad.write_text("[{'t': 1}]", encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"invalid JSON: Expecting property name enclosed in double quotes \(line 1\)"):
+    with pytest.raises(
+        ConfigError,
+        match=r"invalid JSON: Expecting property name enclosed in double quotes \(line 1\)",
+    ):
         load_key_script(bad)
     with pytest.raises(ConfigError, match=r"<key script>: \[0\]\.down"):
         parse_key_script([{"t": 0, "down": 5}])

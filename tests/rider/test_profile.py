@@ -297,14 +297,23 @@ MALFORMED_CASES: dict[str, tuple[str, str]] = {
     "unknown_key_typo": ("torso.lean_foward_deg", "unknown key; did you mean 'lean_forward_deg'?"),
     "unknown_section": ("sensitivity", "did you mean 'sensitivities'?"),
     "duplicate_key": ("torso.lean_side_deg", "duplicate key, first at line 11 (line 12)"),
-    "missing_key": ("torso.max_torque_nm", "missing required key: maximum hip torque |τ_R|, N m (line 8)"),
+    "missing_key": (
+        "torso.max_torque_nm",
+        "missing required key: maximum hip torque |τ_R|, N m (line 8)",
+    ),
     "missing_section": ("neuromuscular", "missing required key: PD gains of the hip"),
     "section_not_mapping": ("neuromuscular", "expected a mapping with keys"),
-    "wrong_type_string": ("mass_kg", "expected a number (kg, between 30 and 200), got string '63 kg'"),
+    "wrong_type_string": (
+        "mass_kg",
+        "expected a number (kg, between 30 and 200), got string '63 kg'",
+    ),
     "wrong_type_bool": ("reaction_delay_s", "got string 'yes' (line 16)"),
     "name_not_string": ("name", "expected a non-empty string, got number 42"),
     "bad_group": ("group", "did you mean 'manual_wheelchair_user'?"),
-    "bad_experience": ("experience", "unknown value 'expert'; did you mean 'experienced'? valid values: novice, experienced"),
+    "bad_experience": (
+        "experience",
+        "unknown value 'expert'; did you mean 'experienced'? valid values: novice, experienced",
+    ),
     "mass_out_of_range": ("mass_kg", "must be between 30 and 200 kg, got 250 (line 6)"),
     "height_in_cm": ("height_m", "must be between 1 and 2.2 m, got 170"),
     "negative_rom": ("torso.lean_backward_deg", "must be between 1 and 90 deg, got -9"),
@@ -353,7 +362,9 @@ def test_parse_profile_refuses_non_mappings_and_keys_with_paths() -> None:
     with pytest.raises(ConfigError) as info:
         parse_profile(d, source="x.yaml")
     assert info.value.key == "noise.twist_deg"
-    assert str(info.value).startswith("x.yaml: noise.twist_deg: unknown key; valid keys here: lean_deg")
+    assert str(info.value).startswith(
+        "x.yaml: noise.twist_deg: unknown key; valid keys here: lean_deg"
+    )
 
 
 @pytest.mark.parametrize(
