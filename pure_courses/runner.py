@@ -73,9 +73,10 @@ def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
             key = "" if err.key == "name" else err.key  # the option names the policy itself
             raise ConfigError(err.file, key, err.message) from None
     else:
-        from pure_courses.config.kinds import read_document
+        from pure_courses.config.kinds import read_document, require_content
 
         doc = read_document(text, "a policy file")
+        require_content(doc, "a policy file is {name: NAME, option: value, ...}")
         name, options = policy_options(doc.data, doc.source, doc.lines)
     return name, {k: frozen(v) for k, v in options.items()}
 

@@ -14,7 +14,7 @@ import math
 import types
 import typing
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal, TypeVar
+from typing import Annotated, Any, ClassVar, Literal, TypeVar
 
 import annotated_types as at
 from pydantic import BaseModel, ConfigDict, Field, RootModel, ValidationError, model_validator
@@ -26,6 +26,7 @@ from pure_courses.errors import ConfigError
 
 __all__ = [
     "Section",
+    "bounded",
     "describe_value",
     "fault",
     "field",
@@ -123,6 +124,12 @@ def items(doc: str, what: str, default: Any = (), *, max_items: int, min_items: 
     )
 
 
+def bounded(unit: str, lo: float, hi: float, kind: type = float) -> Any:
+    """The type of a list item that is a number with a unit and a range ``[lo, hi]``."""
+    extra = {"unit": unit} if unit else None
+    return Annotated[kind, Field(strict=True, ge=lo, le=hi, json_schema_extra=extra)]
+
+
 class Section(BaseModel):
     """A mapping of a file: fixed keys, frozen, unknown keys refused with a "did you mean".
 
@@ -210,6 +217,10 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
         info = model.model_fields["root"]
         tp = info.annotation
     for part in loc:
+        if typing.get_origin(tp) is typing.Annotated and any(
+            isinstance(a, FieldInfo) for a in typing.get_args(tp)[1:]
+        ):
+            info = FieldInfo.from_annotation(tp)
         tp = _unwrap(tp)
         if isinstance(tp, type) and issubclass(tp, BaseModel) and isinstance(part, str):
             info = tp.model_fields.get(part)
@@ -225,6 +236,10 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
             tp = args[1]
         else:
             return info, tp
+    if typing.get_origin(tp) is typing.Annotated and any(
+        isinstance(a, FieldInfo) for a in typing.get_args(tp)[1:]
+    ):
+        info = FieldInfo.from_annotation(tp)
     return info, _unwrap(tp)
 
 
@@ -263,7 +278,7 @@ def _expected(info: FieldInfo | None, tp: Any) -> str:
         return "true or false"
     if tp is int:
         bounds = _bounds(info) if info is not None else ""
-        return f"a whole number{' ' + bounds if bounds else ''}"
+        return f"a whole number ({bounds})" if bounds else "a whole number"
     if tp is float:
         unit = _unit(info)
         bounds = _bounds(info) if info is not None else ""

@@ -6,7 +6,7 @@ from typing import Any, ClassVar
 
 from pydantic import Field, field_validator, model_validator
 
-from pure_courses.config.base import Section, describe_value, fault, field, items
+from pure_courses.config.base import Section, bounded, describe_value, fault, field, items
 
 __all__ = ["BatchFile"]
 
@@ -32,7 +32,7 @@ class BatchFile(Section):
     riders: tuple[str, ...] = items(
         "Rider profile names or files.", "rider profiles", ("nominal",), max_items=1000
     )
-    schemes: dict[str, dict[str, tuple[float, ...]]] = Field(
+    schemes: dict[str, dict[str, tuple[bounded("", 0.0, 1.0), ...]]] = Field(
         {"hacs3": {}},
         description="Scheme -> {sensitivity: [values in 0..1]}, or a list of scheme names.",
         max_length=20,
@@ -103,7 +103,4 @@ class BatchFile(Section):
                     )
                 if len(values) > MAX_VALUES:
                     raise fault(f"has {len(values)} values; at most {MAX_VALUES}", where)
-                bad = next((i for i, v in enumerate(values) if not 0.0 <= v <= 1.0), None)
-                if bad is not None:
-                    raise fault(f"must be between 0 and 1, got {values[bad]:g}", f"{where}[{bad}]")
         return self

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from pydantic import field_validator
-
-from pure_courses.config.base import Section, fault, field, number
+from pure_courses.config.base import Section, bounded, field, number
 
 __all__ = ["DrivetrainFile"]
+
+_AZ = bounded("deg", -360.0, 360.0)
 
 
 def _n(unit: str, doc: str, lo: float, hi: float, default: Any = ...) -> Any:
@@ -34,9 +34,7 @@ class DrivetrainFile(Section):
     contact_height_m: float = _n("m", "Wall contact height z_c above the ball centre, m.", 0.0, 2.0)
     footprint_radius_m: float = _n("m", "Floor footprint radius, m.", 0.05, 2.0)
     wheel_zenith_deg: float = _n("deg", "Omniwheel zenith angle alpha, deg.", 1.0, 89.0)
-    wheel_azimuths_deg: tuple[float, float, float] = field(
-        "Azimuths beta_i of the three wheels, deg."
-    )
+    wheel_azimuths_deg: tuple[_AZ, _AZ, _AZ] = field("Azimuths beta_i of the three wheels, deg.")
     wheel_radius_m: float = _n("m", "Omniwheel radius r_W, m.", 0.005, 0.5)
     motor_torque_max_nm: float = _n("N m", "Per-motor torque limit, N m.", 0.1, 1000.0)
     friction_viscous_nms: float = _n("N m s", "Viscous friction b_v, N m s.", 0.0, 100.0)
@@ -49,14 +47,3 @@ class DrivetrainFile(Section):
     )
     rider_yaw_radius_m: float = _n("m", "Radius of the rider's yaw-inertia cylinder, m.", 0.01, 1.0)
     gravity_mps2: float = _n("m/s^2", "Gravity g, m/s^2.", 1.0, 30.0, 9.81)
-
-    @field_validator("wheel_azimuths_deg", mode="before")
-    @classmethod
-    def _azimuths(cls, value: Any) -> Any:
-        ok = isinstance(value, list | tuple) and len(value) == 3
-        if not ok or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) and -360 <= v <= 360
-            for v in value
-        ):
-            raise fault("expected a list of three angles in degrees, each between -360 and 360")
-        return tuple(float(v) for v in value)

@@ -13,7 +13,7 @@ from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import Field, RootModel, create_model
 
-from pure_courses.config.base import Section, describe_value, fault, field, items, number
+from pure_courses.config.base import Section, bounded, describe_value, field, items, number
 from pure_courses.config.keys import KeyEventFile
 from pure_courses.config.reader import Document
 from pure_courses.errors import ConfigError
@@ -21,13 +21,15 @@ from pure_courses.errors import ConfigError
 __all__ = ["POLICY_MODELS", "PolicyFile", "policy_options"]
 
 MAX_LEAN_RAD = 1.6  # a desired lean or twist beyond ~92 deg is never meant
+_T = bounded("s", 0.0, 3600.0)
+_LEAN = bounded("rad", -MAX_LEAN_RAD, MAX_LEAN_RAD)
 
 
 class TimelineOptions(Section):
     """A prescribed timeline of desired lean and twist."""
 
     name: Literal["timeline"] = field("Policy name.")
-    points: tuple[tuple[float, float, float, float], ...] = items(
+    points: tuple[tuple[_T, _LEAN, _LEAN, _LEAN], ...] = items(
         "Points [t (s), lean_f (rad), lean_l (rad), twist (rad)], held or interpolated.",
         "[t, lean_f, lean_l, twist] points",
         ...,
@@ -35,17 +37,6 @@ class TimelineOptions(Section):
         min_items=1,
     )
     interpolate: bool = Field(True, strict=True, description="Interpolate between points.")
-
-    def model_post_init(self, context: Any) -> None:
-        for i, (t, *leans) in enumerate(self.points):
-            if not 0.0 <= t <= 3600.0:
-                raise fault(f"t must be between 0 and 3600 s, got {t:g}", f"points[{i}][0]")
-            for j, v in enumerate(leans, start=1):
-                if abs(v) > MAX_LEAN_RAD:
-                    raise fault(
-                        f"must be between -{MAX_LEAN_RAD} and {MAX_LEAN_RAD} rad, got {v:g}",
-                        f"points[{i}][{j}]",
-                    )
 
 
 class KeyboardOptions(Section):

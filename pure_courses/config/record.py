@@ -11,11 +11,14 @@ from typing import Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from pure_courses.config.base import Section, fault, field, items, number, text
+from pure_courses.config.base import Section, bounded, fault, field, items, number, text
 
 __all__ = ["MAX_TARGETS", "RecordingFile", "SimConfigFile"]
 
 MAX_TARGETS = 2_000_000  # decisions: 600 s at 1 kHz, with room
+_STEP = bounded("", 0, 10**12, int)
+_LEAN = bounded("rad", -10.0, 10.0)
+_SENS = bounded("", 0.0, 1.0)
 RECORDING_FORMAT = "pure-courses-recording"
 RECORDING_FORMAT_VERSION = 1
 
@@ -99,16 +102,16 @@ class SourceFile(Section):
 class TargetsFile(Section):
     """The rider's decisions: control step and desired (lean_f, lean_l, twist), rad."""
 
-    step: tuple[int, ...] = Field(
+    step: tuple[_STEP, ...] = Field(
         description="Control-step index of each decision.", max_length=MAX_TARGETS
     )
-    lean_f: tuple[float, ...] = items(
+    lean_f: tuple[_LEAN, ...] = items(
         "Desired sagittal lean, rad.", "numbers (rad)", ..., max_items=MAX_TARGETS
     )
-    lean_l: tuple[float, ...] = items(
+    lean_l: tuple[_LEAN, ...] = items(
         "Desired frontal lean, rad.", "numbers (rad)", ..., max_items=MAX_TARGETS
     )
-    twist: tuple[float, ...] = items(
+    twist: tuple[_LEAN, ...] = items(
         "Desired twist, rad.", "numbers (rad)", ..., max_items=MAX_TARGETS
     )
 
@@ -128,9 +131,6 @@ class TargetsFile(Section):
             values = getattr(self, col)
             if len(values) != n:
                 raise fault(f"has {len(values)} entries but targets.step has {n}", col)
-            bad = next((i for i, v in enumerate(values) if abs(v) > 10.0), None)
-            if bad is not None:
-                raise fault(f"must be between -10 and 10 rad, got {values[bad]:g}", f"{col}[{bad}]")
         if not all(a < b for a, b in itertools.pairwise(self.step)):
             raise fault("step indices must increase", "step")
         return self
@@ -141,12 +141,12 @@ class RecordingFile(Section):
 
     WHAT: ClassVar[str] = "a pure-courses recording (a JSON object)"
     format: str = field(f"Always {RECORDING_FORMAT!r}.")
-    format_version: int = Field(description="Format version of the file.", strict=True)
+    format_version: int = Field(description="Format version of the file.", strict=True, ge=1, le=1)
     package_version: str = text("pure-courses version of the recording run.", max_length=100)
     course: SourceFile = field("The course ridden.")
     profile: SourceFile = field("The rider profile.")
     scheme: str = text("Hands-free scheme name.", max_length=100)
-    sensitivities: dict[str, float] = field("Sensitivities at the start (0 to 1).")
+    sensitivities: dict[str, _SENS] = field("Sensitivities at the start (0 to 1).")
     seed: int = Field(description="Seed of the run.", strict=True, ge=0, le=2**63 - 1)
     sim_config: SimConfigFile = field("Simulation settings.")
     policy: str = text("Policy that rode (informative).", "", max_length=200)
@@ -155,7 +155,7 @@ class RecordingFile(Section):
     )
     targets: TargetsFile = field("The decisions.")
     result: dict[str, Any] | None = field("How the recorded run ended.", None)
-    sensitivity_changes: tuple[tuple[int, dict[str, float]], ...] = items(
+    sensitivity_changes: tuple[tuple[_STEP, dict[str, _SENS]], ...] = items(
         "Live changes: [step, {name: value}] before that control step.",
         "[step, {name: value}] pairs",
         max_items=100_000,
@@ -175,14 +175,4 @@ class RecordingFile(Section):
             raise fault(
                 f"unsupported version {value!r}; this reader knows {RECORDING_FORMAT_VERSION}"
             )
-        return value
-
-    @field_validator("sensitivities", "sensitivity_changes", mode="after")
-    @classmethod
-    def _unit_interval(cls, value: Any) -> Any:
-        maps = [value] if isinstance(value, dict) else [m for _, m in value]
-        for m in maps:
-            for name, v in m.items():
-                if not 0.0 <= v <= 1.0:
-                    raise fault(f"must be between 0 and 1, got {v:g}", name)
         return value

@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 from functools import lru_cache
 from importlib import resources
 
-from pure_courses.config.kinds import read_document
+from pure_courses.config.kinds import read_document, require_content
 
 __all__ = [
     "UPPER_BODY_MASS_FRACTION",
@@ -192,6 +192,7 @@ def load_drivetrain(path: str | None = None) -> Drivetrain:
         doc = parse_yaml(text, "pure_courses/data/drivetrain.yaml")
     else:
         doc = read_document(path, "a drivetrain file")
+        require_content(doc, "expected a mapping of drivetrain parameters")
     return Drivetrain(**validate(DrivetrainFile, doc).model_dump())
 
 
