@@ -312,7 +312,7 @@ def _message(err: dict[str, Any], info: FieldInfo | None, tp: Any) -> str:
         return f"must be {_bounds(info)}, got {describe_value(value).removeprefix('number ')}"
     if kind == "too_long":
         return f"has {ctx.get('actual_length')} items; at most {ctx.get('max_length')} are allowed"
-    if kind == "too_short" and isinstance(value, list | tuple):
+    if kind == "too_short" and isinstance(value, list | tuple | dict):
         return f"has {len(value)} items; at least {ctx.get('min_length')} are needed"
     if kind == "string_too_short":
         return f"expected a non-empty string, got {describe_value(value)}"

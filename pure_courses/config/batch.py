@@ -30,12 +30,17 @@ class BatchFile(Section):
         min_items=1,
     )
     riders: tuple[str, ...] = items(
-        "Rider profile names or files.", "rider profiles", ("nominal",), max_items=1000
+        "Rider profile names or files.",
+        "rider profiles",
+        ("nominal",),
+        max_items=1000,
+        min_items=1,
     )
     schemes: dict[str, dict[str, tuple[bounded("", 0.0, 1.0), ...]]] = Field(
         {"hacs3": {}},
         description="Scheme -> {sensitivity: [values in 0..1]}, or a list of scheme names.",
         max_length=20,
+        min_length=1,
     )
     seeds: int = Field(
         1, strict=True, ge=1, le=MAX_SEEDS, description="Seeds per configuration (derived)."
@@ -101,6 +106,8 @@ class BatchFile(Section):
                         f"{scheme} has no sensitivity {name!r} (it uses: {', '.join(takes)})",
                         where,
                     )
+                if not values:
+                    raise fault("has no values; give at least one (or drop the key)", where)
                 if len(values) > MAX_VALUES:
                     raise fault(f"has {len(values)} values; at most {MAX_VALUES}", where)
         return self

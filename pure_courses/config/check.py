@@ -51,7 +51,7 @@ def detect_kind(data: Any) -> str | None:
         return "profile"
     if "ball_radius_m" in keys or "wheel_azimuths_deg" in keys:
         return "drivetrain"
-    if data.get("name") in POLICY_MODELS:
+    if isinstance(data.get("name"), str) and data["name"] in POLICY_MODELS:
         return "policy"
     return None
 
@@ -92,9 +92,16 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
 
         return f"{len(load_key_script(path))} key events"
     if kind == "policy":
+        from pure_courses.rider import make_policy
         from pure_courses.runner import load_policy_spec
 
-        return load_policy_spec(str(path))[0]
+        name, options = load_policy_spec(str(path))
+        try:  # the files it names (key script, recording) are read as a run reads them
+            make_policy(name, **options)
+        except PureCoursesError as err:
+            key = next((k for k in ("key_script", "recording") if k in options), "")
+            raise ConfigError(str(path), key, str(err)) from None
+        return name
     if kind == "drivetrain":
         from pure_courses.model.params import load_drivetrain
 
@@ -106,10 +113,20 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
         from pure_courses.rider.profile import load_profile
 
         spec = load_batch_spec(path)
-        for course in spec.courses:  # what each run will read, refused here and not per row
-            load_course(course)
-        for rider in spec.riders:
-            load_profile(rider)
+        doc = read_document(path, "a batch spec")
+        # what each run will read is refused here, naming the spec, not in an error row per run
+        for key, load, names in (
+            ("courses", load_course, spec.courses),
+            ("riders", load_profile, spec.riders),
+        ):
+            for i, name in enumerate(names):
+                try:
+                    load(name)
+                except PureCoursesError as err:
+                    where = f"{key}[{i}]" if key == "riders" else key
+                    line = doc.line_of(where)
+                    tail = f" (line {line})" if line else ""
+                    raise ConfigError(str(path), where, f"{err}{tail}") from None
         return f"{len(expand(spec))} runs"
     from pure_courses.rider.record import load_recording
 

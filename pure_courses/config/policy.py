@@ -126,7 +126,7 @@ def policy_options(data: Any, source: str, lines: dict[str, int] | None = None, 
     if not isinstance(data, dict):
         raise ConfigError(source, where, f"expected {PolicyFile.WHAT}, got {describe_value(data)}")
     name = data.get("name")
-    if name not in POLICY_MODELS:
+    if not isinstance(name, str) or name not in POLICY_MODELS:
         key = f"{where}.name" if where else "name"
         message = (
             unknown_value_message(name, tuple(POLICY_MODELS))

@@ -176,3 +176,13 @@ class RecordingFile(Section):
                 f"unsupported version {value!r}; this reader knows {RECORDING_FORMAT_VERSION}"
             )
         return value
+
+    @model_validator(mode="after")
+    def _rider_every_matches(self) -> RecordingFile:
+        every = round(self.sim_config.control_hz / self.sim_config.rider_hz)
+        if self.rider_every != every:
+            raise fault(
+                f"does not match sim_config's rates (control_hz / rider_hz = {every})",
+                "rider_every",
+            )
+        return self

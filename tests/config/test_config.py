@@ -271,3 +271,37 @@ def test_yaml_faults_same_words(tmp_path, capsys, kind) -> None:
     assert "is too large (line " in err, err
     err = _validate(tmp_path, kind, "", capsys)
     assert f"{kind}.yaml: the file is empty; " in err, err
+
+
+# --- the audit's accepted-then-broken values (issue #21, class 2) are refused up front --------
+
+AUDIT = [
+    ("course", "projected-sweep.yaml", "speed_mps: 1.7", "speed_mps: 1e-4", "speed_mps"),
+    ("course", "braking.yaml", "braking_lane_m: 4.8", "braking_lane_m: 1e-300", "braking_lane_m"),
+    ("course", "braking.yaml", "braking_lane_m: 4.8", "braking_lane_m: 1e300", "braking_lane_m"),
+    ("course", "slalom.yaml", "time_limit_s: 120", "time_limit_s: 1e6", "time_limit_s"),
+    ("profile", "nominal.yaml", "max_torque_nm: 70", "max_torque_nm: 1e-300", "max_torque_nm"),
+]
+
+
+@pytest.mark.parametrize(("kind", "name", "old", "new", "key"), AUDIT, ids=lambda v: str(v)[:20])
+def test_audit_values_are_refused(tmp_path, capsys, kind, name, old, new, key) -> None:
+    folder = "courses" if kind == "course" else "rider_models"
+    text = (ROOT / folder / name).read_text(encoding="utf-8")
+    assert old in text
+    err = _validate(tmp_path, kind, text.replace(old, new), capsys)
+    assert f"{key}: must be " in err and "(line " in err, err
+
+
+def test_aliased_walls_cannot_expand_to_a_million_segments(tmp_path, capsys) -> None:
+    text = (ROOT / "courses" / "slalom.yaml").read_text(encoding="utf-8")
+    bomb = "x0: &w0 [[0.1, 0.1], [0.2, 0.2]]\n" + "".join(
+        f"x{i}: &w{i} [" + ", ".join([f"*w{i - 1}"] * 10) + "]\n" for i in range(1, 6)
+    )
+    err = _validate(tmp_path, "course", bomb + text, capsys)
+    assert "more than 200000 values" in err or "unknown key" in err, err
+    small = "name: w\narena: {min: [0, 0], max: [10, 10]}\nstart: {x: 5, y: 5}\n"
+    small += "route: [[5, 5], [5, 6]]\ngoal: {center: [5, 6], radius: 0.3}\n"
+    walls = "walls: [" + ", ".join(["[[0.1, 0.1], [0.1, 0.2], [0.1, 0.3]]"] * 1001) + "]\n"
+    err = _validate(tmp_path, "course", small + walls, capsys)
+    assert "walls: has 1001 items; at most 1000 are allowed" in err, err
