@@ -17,6 +17,7 @@ from pure_courses.sim import SimConfig, Simulation
 __all__ = ["RunSpec", "build_simulation", "resolve_course", "run_once"]
 
 SENSITIVITY_KEYS = ("nu", "nu_p", "nu_i", "nu_z")
+_NO_REQUIRED_OPTIONS = ("scripted", "keyboard")  # policies whose options all have defaults
 
 
 def course_path(name_or_path: str | Path) -> Path:
@@ -66,6 +67,8 @@ def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
     """
     from pure_courses.config.policy import policy_options
 
+    if text in _NO_REQUIRED_OPTIONS:
+        return text, {}  # nothing to check: spares building the policy models in every run
     if not text.endswith((".yaml", ".yml", ".json")):
         try:
             name, options = policy_options({"name": text}, "--policy")

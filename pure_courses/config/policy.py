@@ -11,7 +11,7 @@ import dataclasses
 import typing
 from typing import Annotated, Any, ClassVar, Literal
 
-from pydantic import Field, RootModel, create_model
+from pydantic import ConfigDict, Field, RootModel, create_model
 
 from pure_courses.config.base import Section, bounded, describe_value, field, items, number
 from pure_courses.config.keys import KeyEventFile
@@ -112,6 +112,7 @@ class PolicyFile(
 ):
     """A policy file: ``{name: scripted|keyboard|replay|timeline, option: value, ...}``."""
 
+    model_config = ConfigDict(defer_build=True)  # only the JSON Schema uses the union
     WHAT: ClassVar[str] = "a mapping with the policy's name and its options"
 
 

@@ -1,0 +1,72 @@
+"""Loading a course file (read, parse, validate, build, geometry checks): median per course.
+
+Target (issue #16): under 15 ms. Run: ``python benchmarks/bench_config.py [--repeat N]``.
+Also times a rider profile, a batch spec and a key script, and the process-wide import of the
+layer (pydantic and the models) once, since a command pays it once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _median_ms(fn, repeat: int) -> float:
+    fn()  # warm: the models' validators are built on first use
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - start)
+    return 1000.0 * statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=50, help="loads per file (default: 50)")
+    parser.add_argument("--processes", type=int, default=5, help="fresh processes (default: 5)")
+    args = parser.parse_args(argv)
+
+    start = time.perf_counter()
+    from pure_courses.config.course import load_course
+
+    import_ms = 1000.0 * (time.perf_counter() - start)
+    from pure_courses.rider.keyboard import load_key_script
+    from pure_courses.rider.profile import load_profile
+
+    rows = []
+    for path in sorted((ROOT / "courses").glob("*.yaml")):
+        rows.append((f"course {path.stem}", _median_ms(lambda p=path: load_course(p), args.repeat)))
+    courses = [ms for _, ms in rows]
+    nominal = ROOT / "rider_models" / "nominal.yaml"
+    rows.append(("profile nominal", _median_ms(lambda: load_profile(nominal), args.repeat)))
+    keys = ROOT / "docs" / "practice-keys.yaml"
+    rows.append(
+        ("key script practice-keys", _median_ms(lambda: load_key_script(keys), args.repeat))
+    )
+    width = max(len(name) for name, _ in rows)
+    for name, ms in rows:
+        print(f"{name:<{width}}  {ms:7.2f} ms")
+    print(f"{'course median (of medians)':<{width}}  {statistics.median(courses):7.2f} ms")
+    print(f"{'course worst median':<{width}}  {max(courses):7.2f} ms  (target < 15 ms)")
+    print(f"{'first import of the layer':<{width}}  {import_ms:7.2f} ms  (once per process)")
+    code = "import sys, time; t = time.perf_counter(); from pure_courses.course import load_course"
+    code += f"; load_course({str(ROOT / 'courses' / 'slalom.yaml')!r})"
+    code += "; print(time.perf_counter() - t)"
+    fresh = []
+    for _ in range(args.processes):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        fresh.append(1000.0 * float(out.stdout.strip()))
+    label = "new process: import + first load"
+    print(f"{label:<{width}}  {statistics.median(fresh):7.2f} ms  (median of {args.processes})")
+    return 0 if max(courses) < 15.0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
