@@ -278,13 +278,35 @@ def parse_json(text: str, source: str, max_chars: int = MAX_FILE_BYTES) -> Docum
     def constant(name: str) -> Any:
         raise ConfigError(source, "", f"{name} is not a number in strict JSON")
 
+    def number(literal: str) -> float:
+        x = float(literal)
+        if not math.isfinite(x):
+            raise ConfigError(source, "", f"number {literal[:30]} is too large for a float")
+        return x
+
     try:
-        data = json.loads(text, object_pairs_hook=pairs, parse_constant=constant)
+        data = json.loads(
+            text, object_pairs_hook=pairs, parse_constant=constant, parse_float=number
+        )
     except json.JSONDecodeError as err:
         raise ConfigError(source, "", f"invalid JSON: {err.msg} (line {err.lineno})") from None
     except RecursionError:
         raise ConfigError(source, "", "nested too deeply") from None
+    _check_depth(data, source)
     return Document(source, data, _LazyLines(text) if len(text) < 200_000 else {}, text)
+
+
+def _check_depth(data: Any, source: str) -> None:
+    """Refuse JSON nested deeper than :data:`MAX_DEPTH` (the models recurse per level)."""
+    stack = [(data, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise ConfigError(source, "", f"nested more than {MAX_DEPTH} levels deep")
+        if isinstance(node, dict):
+            stack.extend((v, depth + 1) for v in node.values() if isinstance(v, dict | list))
+        elif isinstance(node, list):
+            stack.extend((v, depth + 1) for v in node if isinstance(v, dict | list))
 
 
 class _LazyLines(dict):
