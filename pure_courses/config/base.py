@@ -13,6 +13,7 @@ import difflib
 import math
 import types
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, Literal, TypeVar
 
@@ -152,6 +153,8 @@ class Section(BaseModel):
     def _keys(cls, data: Any) -> Any:
         if isinstance(data, BaseModel):
             return data
+        if isinstance(data, Mapping) and not isinstance(data, dict):
+            data = dict(data)
         if not isinstance(data, dict):
             raise fault(f"expected {cls.expected()}, got {describe_value(data)}")
         fields = cls.model_fields
