@@ -86,6 +86,7 @@ def test_a_10_mb_file_is_refused_by_size(tmp_path: Path) -> None:
     path = tmp_path / "big.yaml"
     path.write_text("name: x\n" + "# padding\n" * 1_000_000, encoding="utf-8")
     assert cli.main(["validate", str(path)]) == 2
+    assert cli.main(["run", str(path), "--quiet"]) == 2
     from pure_courses.config.kinds import read_text
 
     with pytest.raises(ConfigError, match=f"is larger than {MAX_FILE_BYTES} bytes"):
