@@ -179,7 +179,8 @@ def unknown_key_message(name: str, valid: list[str]) -> str:
     close = difflib.get_close_matches(name, valid, n=1, cutoff=0.6)
     if close:
         return f"unknown key; did you mean '{close[0]}'?"
-    return f"unknown key; valid keys here: {', '.join(valid)}"
+    shown = ", ".join(valid[:10]) + (f", ... ({len(valid)} in all)" if len(valid) > 10 else "")
+    return f"unknown key; valid keys here: {shown}"
 
 
 def unknown_value_message(value: str, valid: tuple[str, ...]) -> str:
