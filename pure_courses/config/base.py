@@ -247,18 +247,22 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
     return info, _unwrap(tp)
 
 
+def _shown(x: float) -> str:
+    return str(x) if isinstance(x, int) else format_number(x)
+
+
 def _bounds(info: FieldInfo) -> str:
     lo = hi = ""
     unit = ""
     for m in info.metadata:
         if isinstance(m, at.Gt):
-            lo = f"> {format_number(m.gt)}"
+            lo = f"> {_shown(m.gt)}"
         elif isinstance(m, at.Ge):
-            lo = f">= {format_number(m.ge)}"
+            lo = f">= {_shown(m.ge)}"
         elif isinstance(m, at.Lt):
-            hi = f"< {format_number(m.lt)}"
+            hi = f"< {_shown(m.lt)}"
         elif isinstance(m, at.Le):
-            hi = f"<= {format_number(m.le)}"
+            hi = f"<= {_shown(m.le)}"
     extra = info.json_schema_extra
     if isinstance(extra, dict):
         unit = str(extra.get("unit", ""))
@@ -346,7 +350,7 @@ def to_config_error(
     info, tp = _field_at(model, loc)
     key = _key_path(((prefix,) if prefix else ()) + loc, at)
     message = " ".join(_message(err, info, tp).split())
-    line = doc.line_of(key) if doc.lines else None
+    line = doc.line_of(key)
     if line is not None and key:
         message += f" (line {line})"
     return ConfigError(doc.source, key, message)

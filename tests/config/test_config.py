@@ -306,3 +306,51 @@ def test_aliased_walls_cannot_expand_to_a_million_segments(tmp_path, capsys) -> 
     walls = "walls: [" + ", ".join(["[[0.1, 0.1], [0.1, 0.2], [0.1, 0.3]]"] * 1001) + "]\n"
     err = _validate(tmp_path, "course", small + walls, capsys)
     assert "walls: has 1001 items; at most 1000 are allowed" in err, err
+
+
+@pytest.fixture(scope="module")
+def recording_doc(tmp_path_factory) -> dict:
+    from pure_courses.course import load_course
+    from pure_courses.rider import load_profile, make_policy
+    from pure_courses.rider.record import Recorder
+    from pure_courses.sim import Simulation
+
+    path = tmp_path_factory.mktemp("rec") / "run.json"
+    course = load_course(ROOT / "courses" / "hallway-forward.yaml")
+    sim = Simulation(course, load_profile("nominal"), make_policy("scripted"))
+    sim.add_observer(Recorder(path))
+    sim.run(max_time=0.2)
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+@pytest.mark.parametrize(
+    ("section", "key", "value", "pattern"),
+    [
+        ("sim_config", "control_hz", "fast", r"sim_config\.control_hz: expected a number \(Hz, "),
+        ("sim_config", "substeps", 0, r"sim_config\.substeps: must be between 1 and 100, got 0"),
+        (
+            "sim_config",
+            "control_hz",
+            1e9,
+            r"sim_config\.control_hz: must be between 10 and 5000 Hz",
+        ),
+        ("sim_config", "substeps", 1.5, r"sim_config\.substeps: expected a whole number \("),
+        (
+            "sim_config",
+            "substep",
+            2,
+            r"sim_config\.substep: unknown key; did you mean 'substeps'\?",
+        ),
+        (None, "seed", "x", r"seed: expected a whole number \(between 0 and \d+\), got string 'x'"),
+    ],
+)
+def test_record_faults_same_words(tmp_path, capsys, recording_doc, section, key, value, pattern):
+    doc = json.loads(json.dumps(recording_doc))
+    (doc[section] if section else doc)[key] = value
+    path = tmp_path / "record.json"
+    path.write_text(json.dumps(doc, indent=1), encoding="utf-8")
+    assert cli.main(["validate", str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert err.startswith(f"{path}: ") and re.search(pattern, err), err
+    assert re.search(r"\(line \d+\)$", err.strip()), err
