@@ -430,7 +430,7 @@ def load_recording(path: str | Path) -> Recording:
         scheme=rec.scheme,
         sensitivities=dict(rec.sensitivities),
         seed=rec.seed,
-        sim_config=doc.data["sim_config"],
+        sim_config=rec.sim_config.model_dump(),  # nulls as their defaults, as validated
         rider_every=rec.rider_every,
         package_version=rec.package_version,
         policy=rec.policy,

@@ -106,8 +106,8 @@ def _set(data: Any, path: tuple, value: Any, drop: bool) -> Any:
 
 
 @st.composite
-def mutants(draw, kind: str) -> str | bytes:
-    """The text of a mutated file of ``kind`` (or raw bytes)."""
+def mutants(draw, kind: str, seeds: list[Any] | None = None) -> str | bytes:
+    """The text of a mutated file of ``kind`` (or raw bytes); a recording is written as JSON."""
     how = draw(
         st.sampled_from(
             ["value", "value", "value", "scale", "scale", "drop", "twice", "alias", "bytes"]
@@ -115,7 +115,7 @@ def mutants(draw, kind: str) -> str | bytes:
     )
     if how == "bytes":
         return draw(st.binary(min_size=1, max_size=400))
-    data = copy.deepcopy(draw(st.sampled_from(SEEDS[kind])))
+    data = copy.deepcopy(draw(st.sampled_from(seeds or SEEDS[kind])))
     rounds = 2 if how == "twice" else 1
     for _ in range(rounds):
         paths = _paths(data)
@@ -130,6 +130,8 @@ def mutants(draw, kind: str) -> str | bytes:
         else:
             value = copy.deepcopy(draw(st.sampled_from(HOSTILE_VALUES)))
             data = _set(data, path, value, drop=False)
+    if kind == "record":  # JSON with NaN and Infinity as Python writes them
+        return json.dumps(data) if how != "alias" else json.dumps(data)[:-1]
     text = yaml.safe_dump(data, allow_unicode=True, sort_keys=False)
     if how == "alias":  # a billion laughs behind a valid document
         bomb = ["b0: &b0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
@@ -139,7 +141,7 @@ def mutants(draw, kind: str) -> str | bytes:
 
 
 def _write(tmp: Path, kind: str, content: str | bytes) -> Path:
-    path = tmp / f"fuzz-{kind}.yaml"
+    path = tmp / f"fuzz-{kind}.{'json' if kind == 'record' else 'yaml'}"
     if isinstance(content, bytes):
         path.write_bytes(content)
     else:
@@ -235,6 +237,47 @@ def test_what_validate_accepts_runs(kind: str, tmp_path_factory) -> None:
             except Exception:
                 COUNTS["wrong acceptance"] += 1
                 raise
+
+    check()
+
+
+def _record(path: Path, seconds: float) -> dict:
+    from pure_courses.course import load_course
+    from pure_courses.rider import load_profile, make_policy
+    from pure_courses.rider.record import Recorder
+    from pure_courses.sim import Simulation
+
+    course = load_course(ROOT / "courses" / "hallway-forward.yaml")
+    sim = Simulation(course, load_profile("nominal"), make_policy("scripted"))
+    sim.add_observer(Recorder(path))
+    sim.run(max_time=seconds)
+    return json.loads(path.read_text())
+
+
+def test_mutated_recordings_are_refused_or_replay(tmp_path_factory) -> None:
+    from pure_courses.rider.record import simulation_from_recording
+
+    tmp = tmp_path_factory.mktemp("fuzz-record")
+    doc = _record(tmp / "seed.json", 0.1)
+    doc["targets"] = {k: v[:5] for k, v in doc["targets"].items()}  # short: paths stay few
+
+    @settings(
+        max_examples=int(os.environ.get("PURE_COURSES_FUZZ_EXAMPLES", "60")),
+        deadline=None,
+        suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+    )
+    @given(content=mutants("record", [doc]))
+    def check(content: str | bytes) -> None:
+        path = _write(tmp, "record", content)
+        if _validate(path, "record").ok:
+            COUNTS["ran"] += 1
+            start = time.perf_counter()
+            try:
+                simulation_from_recording(path).run(max_time=0.3)
+            except Exception:
+                COUNTS["wrong acceptance"] += 1
+                raise
+            assert time.perf_counter() - start < LIMIT_S
 
     check()
 
