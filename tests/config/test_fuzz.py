@@ -254,6 +254,7 @@ def _record(path: Path, seconds: float) -> dict:
     return json.loads(path.read_text())
 
 
+@pytest.mark.filterwarnings("ignore:.*recorded with pure-courses")  # a mutated package_version
 def test_mutated_recordings_are_refused_or_replay(tmp_path_factory) -> None:
     from pure_courses.rider.record import simulation_from_recording
 
