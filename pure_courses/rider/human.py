@@ -32,14 +32,11 @@ Examples
 
 from __future__ import annotations
 
-import difflib
 import math
 import random
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
-
-from pure_courses.errors import ConfigError
 
 __all__ = [
     "NOVICE_RULES",
@@ -51,7 +48,6 @@ __all__ = [
     "braking_for_profile",
     "derive_braking",
     "human_brake_lean",
-    "parse_human_section",
     "start_human_braking",
 ]
 
@@ -225,55 +221,6 @@ class HumanSection:
         if self.tuned:
             out["tuned"] = {s: dict(v) for s, v in self.tuned}
         return out
-
-
-def parse_human_section(data: Any, source: str, path: str = "human") -> HumanSection:
-    """Validate a profile's ``human`` mapping; one-line :class:`ConfigError` on a fault.
-
-    Accepts any :class:`HumanBraking` field (a number in its interval, :data:`FIELD_RANGES`)
-    and ``tuned: {SCHEME: {nu|nu_p|nu_i|nu_z: number in [0, 1]}}``.
-    """
-    allowed = (*FIELD_RANGES, "tuned")
-    if not isinstance(data, Mapping):
-        raise ConfigError(source, path, f"expected a mapping with keys {', '.join(allowed)}")
-    overrides = []
-    for key, value in data.items():
-        where = f"{path}.{key}"
-        if key == "tuned":
-            continue
-        if key not in FIELD_RANGES:
-            close = difflib.get_close_matches(str(key), allowed, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else f"valid keys: {', '.join(allowed)}"
-            raise ConfigError(source, where, f"unknown key; {hint}")
-        unit, lo, hi = FIELD_RANGES[key]
-        overrides.append((key, _number(value, lo, hi, unit, source, where)))
-    tuned = []
-    raw = data.get("tuned", {}) or {}
-    if not isinstance(raw, Mapping):
-        raise ConfigError(source, f"{path}.tuned", "expected a mapping SCHEME -> {nu_p: ...}")
-    for scheme, sens in raw.items():
-        where = f"{path}.tuned.{scheme}"
-        if not isinstance(sens, Mapping):
-            raise ConfigError(
-                source, where, "expected a mapping of sensitivities, e.g. {nu_p: 0.5}"
-            )
-        items = []
-        for k, v in sens.items():
-            if k not in TUNABLE:
-                raise ConfigError(source, f"{where}.{k}", f"unknown; valid: {', '.join(TUNABLE)}")
-            items.append((k, _number(v, 0.0, 1.0, "", source, f"{where}.{k}")))
-        tuned.append((str(scheme).lower(), tuple(items)))
-    return HumanSection(tuple(overrides), tuple(tuned))
-
-
-def _number(value: Any, lo: float, hi: float, unit: str, source: str, where: str) -> float:
-    unit = "" if unit in ("", "1") else f" {unit}"
-    if isinstance(value, bool) or not isinstance(value, int | float):
-        raise ConfigError(source, where, f"expected a number in [{lo:g}, {hi:g}]{unit}")
-    x = float(value)
-    if not (math.isfinite(x) and lo <= x <= hi):
-        raise ConfigError(source, where, f"must be in [{lo:g}, {hi:g}]{unit}; got {value!r}")
-    return x
 
 
 def braking_for_profile(profile: Any) -> HumanBraking:
