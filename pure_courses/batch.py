@@ -40,7 +40,7 @@ from pathlib import Path
 from typing import Any
 
 from pure_courses.control.schemes import SchemeError, run_sensitivities
-from pure_courses.errors import ConfigError, PureCoursesError, read_text
+from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.outputs import printable
 from pure_courses.paths import courses_dir
 from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, course_path, run_once
