@@ -5,15 +5,22 @@ every frame (no frame is kept) and turns into a :class:`ScoreCard` at the end. T
 computed from any sequence of frames (:func:`score_frames`), which is how the tests check it on
 hand-built runs.
 
-The aggregate, as driving leaderboards do (route completion × infraction penalties)::
+The aggregate (SPEC §10 as amended), as driving leaderboards do (route completion × infraction
+penalties × a failure penalty)::
 
-    score = 100 × route_completion × Π_infractions (1 − p_kind)
+    score = 100 × route_completion × Π_infractions (1 − p_kind) × failure_factor
 
+Every card has a ``status``: ``completed``, ``fall``, ``timeout``, ``stopped`` (the time limit
+came with the device at rest: the rider gave up) or ``quit`` (a person or a caller ended it).
 ``route_completion`` is 1 for a completed run, otherwise the fraction of the route's length reached
-(the furthest point along the route); each infraction multiplies by ``1 − p`` with ``p`` from the
-course's ``scoring.penalties`` (tape_crossing 0.05, wall_contact 0.10, projected_hit 0.20,
-missed_checkpoint 0.10 by default). A fall or a timeout ends the run early and is listed as an
-infraction; its cost is the route not completed. The card always shows the terms.
+(the furthest point along the route), counted only up to the first checkpoint gate not passed in
+order. Each infraction multiplies by ``1 − p`` with ``p`` from the course's ``scoring.penalties``
+(tape_crossing 0.05, wall_contact 0.10, projected_hit 0.20, missed_checkpoint 0.10 by default).
+``failure_factor`` is 1 for a completed or quit run, ``1 − p_fall`` (0.5) after a fall and
+``1 − p_timeout`` (0.7) after a timeout or a stop at rest. On a course that ends with a stop
+after the indicator (the braking test), a run not at rest by the end is a timeout. So a failed
+run never scores above the same run completed with the same infractions. The card always shows
+the terms.
 
 Braking (courses with an indicator): from the moment the light turns red to the first instant the
 speed is below ``stop_speed_mps``: distance, time and the braking effort::
@@ -37,7 +44,10 @@ from typing import Any
 from pure_courses.course import Course
 from pure_courses.rider.profile import RiderProfile
 
-__all__ = ["Infraction", "ScoreCard", "ScoreKeeper", "score_frames"]
+__all__ = ["STATUSES", "Infraction", "ScoreCard", "ScoreKeeper", "score_frames", "status_of"]
+
+STATUSES = ("completed", "fall", "timeout", "stopped", "quit")
+FAILURE_DEFAULTS = {"fall": 0.5, "timeout": 0.3}  # penalties p: factors 0.5 and 0.7
 
 INFRACTION_EVENTS = {
     "tape_enter": "tape_crossing",
@@ -94,10 +104,16 @@ class ScoreCard:
     infractions: list[Infraction]
     metrics: dict[str, float | None]
     run: dict[str, Any] = field(default_factory=dict)  # course, rider, scheme, seed...
+    status: str = ""  # one of STATUSES (derived from completed/reason when left empty)
+
+    def __post_init__(self) -> None:
+        if not self.status:
+            self.status = status_of(self.reason, self.completed)
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (the ``run --json`` file)."""
         return {
+            "status": self.status,
             "completed": self.completed,
             "reason": self.reason,
             "time_s": self.time_s,
@@ -114,6 +130,19 @@ class ScoreCard:
         for inf in self.infractions:
             out[inf.kind] = out.get(inf.kind, 0) + 1
         return out
+
+
+def status_of(reason: str, completed: bool, at_rest: bool = False) -> str:
+    """The run's status from how it ended: ``goal``/``stopped`` (completed) -> completed;
+    ``fall``; ``timeout`` or ``max-time`` -> timeout, or stopped when the device was at rest;
+    ``request``/``quit`` -> quit."""
+    if completed:
+        return "completed"
+    if reason == "fall":
+        return "fall"
+    if reason in ("timeout", "max-time"):
+        return "stopped" if at_rest else "timeout"
+    return "quit"
 
 
 def _closest_on_route(route, x: float, y: float) -> tuple[float, float]:
@@ -168,9 +197,16 @@ class ScoreKeeper:
         self.r = ball_radius_m
         self.run_info = dict(run_info or {})
         self.card: ScoreCard | None = None
+        self.end_reason: str | None = None  # a front end's reason for a requested end
         route = course.route
         self._route = route
         self._route_len = sum(math.dist(a, b) for a, b in itertools.pairwise(route)) or 1.0
+        # Arc length along the route of each gate's middle: credit stops at the first gate missed.
+        self._gate_s = [
+            _closest_on_route(route, (a[0] + b[0]) / 2, (a[1] + b[1]) / 2)[0]
+            for a, b in course.checkpoints
+        ]
+        self._stops_at_indicator = getattr(course, "finish", "goal") == "stop_after_indicator"
         rom = profile.lean_rom_rad
         self._q_zeta = 1.0 / rom**2
         self._q_phi = 1.0 / (course.scoring.braking_lane_m / ball_radius_m) ** 2
@@ -214,7 +250,8 @@ class ScoreKeeper:
         self.dtau2_sum = 0.0
         self.n_dtau = 0
         self.infractions: list[Infraction] = []
-        self.gates: set[int] = set()
+        self.gates: dict[int, float] = {}  # gate index -> time first passed [s]
+        self.speed = 0.0
         self.red_t = None  # braking: when the light turned red
         self.red_xy = (0.0, 0.0)
         self.red_phi = 0.0
@@ -254,6 +291,7 @@ class ScoreKeeper:
         self.prev = (t, x, y, tau_f, tau_l)
         self.t = t
         speed: float = f.speed
+        self.speed = speed
         self.speed_sum += speed
         if speed > self.max_speed:
             self.max_speed = speed
@@ -293,7 +331,7 @@ class ScoreKeeper:
                 if kind is not None:
                     self.infractions.append(Infraction(kind, e.t, e.x, e.y, e.detail, e.value))
                 elif e.kind == "checkpoint":
-                    self.gates.add(e.index)
+                    self.gates.setdefault(e.index, e.t)
                 elif e.kind == "indicator_red" and self.red_t is None:
                     self.red_t, self.red_xy, self.red_phi = e.t, (e.x, e.y), pf[0]
         if self.red_t is not None and self.stop_t is None:
@@ -315,22 +353,51 @@ class ScoreKeeper:
             self.stop_t, self.stop_xy = f.t, (f.x, f.y)
 
     def on_end(self, sim, result) -> None:
-        self.card = self.finish(result.reason, result.completed)
+        reason = self.end_reason or result.reason
+        self.card = self.finish("quit" if reason == "request" else reason, result.completed)
 
     # ------------------------------------------------------------------ the card
+    def route_credit(self) -> float:
+        """Route length credited [m]: the furthest point reached, but no further than the first
+        checkpoint gate not passed in order (a gate passed before the one ahead of it on the
+        route does not count)."""
+        cap = math.inf
+        last_t = -math.inf
+        for i, s_gate in enumerate(self._gate_s):
+            t_gate = self.gates.get(i)
+            if t_gate is None or t_gate < last_t:
+                cap = s_gate
+                break
+            last_t = t_gate
+        return min(self.progress, cap)
+
     def finish(self, reason: str, completed: bool) -> ScoreCard:
-        """Build the card (also usable without a Simulation, after feeding frames)."""
+        """Build the card (also usable without a Simulation, after feeding frames).
+
+        ``reason`` is how the run ended (the simulation's ``goal``, ``stopped``, ``fall``,
+        ``timeout``, or a front end's ``quit``/``max-time``; ``request`` reads as ``quit``).
+        """
         course = self.course
+        if reason == "request":
+            reason = "quit"
         if self.prev is not None:  # the last position counts for progress
             self.progress = max(self.progress, _closest_on_route(self._route, *self.prev[1:3])[0])
+        stop_speed = course.scoring.stop_speed_mps
+        at_rest = self.n > 0 and self.speed < stop_speed
+        if completed and self._stops_at_indicator and not (self.stop_t is not None or at_rest):
+            completed = False  # the braking test: not at rest by the end is a timeout
+            reason = "timeout"
+        status = status_of(reason, completed, at_rest)
         infractions = list(self.infractions)
-        if reason != "request":  # a run stopped on request is not judged on its gates
+        if status != "quit":  # a run a person ended is not judged on the gates ahead
             for i, (a, b) in enumerate(course.checkpoints):
                 if i not in self.gates:
                     mx, my = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2
-                    infractions.append(Infraction("missed_checkpoint", self.t, mx, my, f"gate {i}"))
+                    infractions.append(
+                        Infraction("missed_checkpoint", self.t, mx, my, f"gate {i + 1}")
+                    )
         infractions.sort(key=lambda inf: inf.t)
-        completion = 1.0 if completed else min(1.0, self.progress / self._route_len)
+        completion = 1.0 if completed else min(1.0, self.route_credit() / self._route_len)
         pens = course.scoring.penalties
         terms: dict[str, float] = {"route_completion": round(completion, 6)}
         score = 100.0 * completion
@@ -339,6 +406,12 @@ class ScoreKeeper:
             factor = (1.0 - getattr(pens, kind)) ** count
             terms[kind] = factor
             score *= factor
+        failure = {"fall": "fall", "timeout": "timeout", "stopped": "timeout"}.get(status)
+        factor = 1.0
+        if failure is not None:
+            factor = 1.0 - getattr(pens, failure, FAILURE_DEFAULTS[failure])
+        terms["failure_factor"] = factor
+        score *= factor
         rad = math.degrees
         metrics: dict[str, float | None] = {
             "time_s": self.t,
@@ -364,6 +437,7 @@ class ScoreKeeper:
             metrics["braking_effort"] = self.J
             metrics["braking_effort_per_s"] = self.J / bt if bt > 0 else None
         return ScoreCard(
+            status=status,
             completed=completed,
             reason=reason,
             time_s=self.t,

@@ -295,6 +295,8 @@ class Penalties:
     wall_contact: float = 0.10
     projected_hit: float = 0.20
     missed_checkpoint: float = 0.10
+    fall: float = 0.5  # failure penalties: the score of a failed run is multiplied by 1 − p
+    timeout: float = 0.3
 
     def to_dict(self) -> dict[str, Any]:
         """YAML form."""
@@ -303,6 +305,8 @@ class Penalties:
             "wall_contact": self.wall_contact,
             "projected_hit": self.projected_hit,
             "missed_checkpoint": self.missed_checkpoint,
+            "fall": self.fall,
+            "timeout": self.timeout,
         }
 
 

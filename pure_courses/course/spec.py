@@ -666,11 +666,21 @@ PENALTIES = Obj(
             "Penalty per missed checkpoint (fraction).",
             default=0.10,
         ),
+        Key(
+            "fall", _FRACTION, "Failure penalty of a run ending in a fall (fraction).", default=0.5
+        ),
+        Key(
+            "timeout",
+            _FRACTION,
+            "Failure penalty of a run ending at the time limit (fraction).",
+            default=0.3,
+        ),
     ),
     what="penalties",
     doc=(
         "Multiplicative infraction penalties: the aggregate score is completion × "
-        "Π (1 − p_k)^n_k over infraction kinds k with n_k occurrences."
+        "Π (1 − p_k)^n_k over infraction kinds k with n_k occurrences, × (1 − p_fall) or "
+        "(1 − p_timeout) when the run ends in a fall or at the time limit."
     ),
 )
 

@@ -3,12 +3,14 @@
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from pure_courses.course import load_course
 from pure_courses.paths import courses_dir
 from pure_courses.rider import load_profile
-from pure_courses.scoring import score_frames
+from pure_courses.scoring import PENALISED, score_frames
 from pure_courses.sim import Frame
 from pure_courses.world import Event
 
@@ -61,9 +63,15 @@ def test_missed_gates_and_partial_route_on_timeout():
     card = score_frames(frames, HALLWAY, PROFILE, R, "timeout", False)
     kinds = [i.kind for i in card.infractions]
     assert kinds.count("missed_checkpoint") == 2
-    assert card.terms["route_completion"] == pytest.approx(0.5, abs=1e-3)
-    assert card.score == pytest.approx(100 * 0.5 * 0.9**2, rel=1e-3)
-    assert not card.completed
+    assert [i.detail for i in card.infractions if i.kind == "missed_checkpoint"] == [
+        "gate 1",
+        "gate 2",
+    ]
+    # 4 m reached, but the first gate (2.5 m along the route) was never passed: credit 2.5 m.
+    assert card.terms["route_completion"] == pytest.approx(2.5 / 8.0, abs=1e-3)
+    assert card.terms["failure_factor"] == pytest.approx(0.7)
+    assert card.score == pytest.approx(100 * 2.5 / 8.0 * 0.9**2 * 0.7, rel=1e-3)
+    assert not card.completed and card.status == "timeout"
 
 
 def test_known_braking_distance_time_and_effort():
@@ -120,11 +128,105 @@ def test_smoothness_is_the_rms_torque_rate():
     assert card.metrics["smoothness_nm_s"] == pytest.approx(2.0 / DT)
 
 
+GATE_1 = Event(2.5, "checkpoint", 1.5, 3.5, 0)
+GATE_2 = Event(5.5, "checkpoint", 1.5, 6.5, 1)
+
+
+def test_route_credit_stops_at_the_first_gate_not_passed_in_order():
+    both = {round(2.5 / DT): [GATE_1], round(5.5 / DT): [GATE_2]}
+    frames = straight_run(HALLWAY, 1.0, 7.0, both)  # 6 m reached of the 8 m route (from y=1)
+    card = score_frames(frames, HALLWAY, PROFILE, R, "fall", False)
+    assert card.terms["route_completion"] == pytest.approx(7.0 / 8.0, abs=2e-3)
+    # Gate 2 only: credit stops at gate 1 (2.5 m).
+    only_2 = straight_run(HALLWAY, 1.0, 7.0, {round(5.5 / DT): [GATE_2]})
+    card = score_frames(only_2, HALLWAY, PROFILE, R, "fall", False)
+    assert card.terms["route_completion"] == pytest.approx(2.5 / 8.0, abs=1e-3)
+    # Gate 2 passed before gate 1 (out of order): credit stops at gate 2 (5.5 m).
+    early_2 = Event(2.0, "checkpoint", 1.5, 6.5, 1)
+    late_1 = Event(3.0, "checkpoint", 1.5, 3.5, 0)
+    swapped = straight_run(HALLWAY, 1.0, 7.0, {round(2.0 / DT): [early_2], round(3 / DT): [late_1]})
+    card = score_frames(swapped, HALLWAY, PROFILE, R, "fall", False)
+    assert card.terms["route_completion"] == pytest.approx(5.5 / 8.0, abs=1e-3)
+    assert card.status == "fall" and card.terms["failure_factor"] == pytest.approx(0.5)
+    assert card.score == pytest.approx(100 * 5.5 / 8.0 * 0.5, rel=1e-3)
+
+
+def test_failure_penalties_come_from_the_course():
+    import dataclasses
+
+    pens = dataclasses.replace(HALLWAY.scoring.penalties, fall=0.2, timeout=0.6)
+    course = dataclasses.replace(
+        HALLWAY, scoring=dataclasses.replace(HALLWAY.scoring, penalties=pens)
+    )
+    frames = straight_run(HALLWAY, 1.0, 3.0, {round(2.5 / DT): [GATE_1]})
+    fall = score_frames(frames, course, PROFILE, R, "fall", False)
+    timeout = score_frames(frames, course, PROFILE, R, "timeout", False)
+    assert fall.terms["failure_factor"] == pytest.approx(0.8)
+    assert timeout.terms["failure_factor"] == pytest.approx(0.4)
+    assert timeout.score == pytest.approx(fall.score * 0.4 / 0.8)
+
+
+def test_statuses():
+    moving = straight_run(HALLWAY, 1.0, 3.0)
+    resting = straight_run(HALLWAY, 0.0, 3.0)
+    assert score_frames(moving, HALLWAY, PROFILE, R, "goal", True).status == "completed"
+    assert score_frames(moving, HALLWAY, PROFILE, R, "timeout", False).status == "timeout"
+    assert score_frames(moving, HALLWAY, PROFILE, R, "max-time", False).status == "timeout"
+    stopped = score_frames(resting, HALLWAY, PROFILE, R, "timeout", False)
+    assert stopped.status == "stopped" and stopped.terms["failure_factor"] == pytest.approx(0.7)
+    quit_ = score_frames(moving, HALLWAY, PROFILE, R, "request", False)
+    assert quit_.status == "quit" and quit_.reason == "quit"
+    assert quit_.terms["failure_factor"] == 1.0
+    assert not [i for i in quit_.infractions if i.kind == "missed_checkpoint"]
+
+
+def test_braking_not_at_rest_by_the_end_is_a_timeout():
+    # Moving at 0.5 m/s when the run is reported "stopped": no stop after the red light.
+    frames = straight_run(BRAKING, 0.5, 3.0)
+    card = score_frames(frames, BRAKING, PROFILE, R, "stopped", True)
+    assert card.status == "timeout" and not card.completed
+    assert card.terms["failure_factor"] == pytest.approx(0.7)
+    assert card.score < 70.0
+    rest = score_frames(straight_run(BRAKING, 0.0, 3.0), BRAKING, PROFILE, R, "stopped", True)
+    assert rest.status == "completed" and rest.terms["failure_factor"] == 1.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    speed=st.floats(0.0, 1.6),
+    seconds=st.floats(0.5, 8.0),
+    n_tape=st.integers(0, 3),
+    n_wall=st.integers(0, 3),
+    gates=st.sets(st.integers(0, 1)),
+    reason=st.sampled_from(["fall", "timeout", "max-time", "request"]),
+)
+def test_no_failed_run_scores_above_the_same_run_completed(
+    speed, seconds, n_tape, n_wall, gates, reason
+):
+    n = round(seconds / DT)
+    events = {}
+    for j in range(n_tape):
+        events.setdefault(1 + j, []).append(Event(j * DT, "tape_enter", 1.5, 1.0, 0))
+    for j in range(n_wall):
+        events.setdefault(1 + j, []).append(Event(j * DT, "wall_contact", 1.5, 1.0, 0, 0.3))
+    for g in gates:
+        events.setdefault(min(n, 10 + g), []).append(Event(0.05 + g * DT, "checkpoint", 0, 0, g))
+    frames = straight_run(HALLWAY, speed, seconds, events)
+    done = score_frames(frames, HALLWAY, PROFILE, R, "goal", True)
+    failed = score_frames(frames, HALLWAY, PROFILE, R, reason, False)
+    same = [i.kind for i in failed.infractions if i.kind in PENALISED]
+    if reason != "request":  # a quit run is not judged on its gates: fewer infractions
+        assert same == [i.kind for i in done.infractions if i.kind in PENALISED]
+    assert failed.score <= done.score + 1e-9
+    assert failed.status != "completed"
+
+
 def test_json_shape():
     card = score_frames(straight_run(HALLWAY, 1.0, 1.0), HALLWAY, PROFILE, R, "request", False)
     d = card.to_dict()
-    for key in ("completed", "time_s", "score", "terms", "infractions", "metrics"):
+    for key in ("status", "completed", "time_s", "score", "terms", "infractions", "metrics"):
         assert key in d
+    assert d["status"] == "quit" and "failure_factor" in d["terms"]
     for key in ("braking_distance_m", "braking_time_s", "braking_effort", "max_tilt_deg",
                 "torso_rom_deg", "max_phri_nm", "path_length_m", "min_clearance_m"):  # fmt: skip
         assert key in d["metrics"]
