@@ -72,6 +72,7 @@ COLUMNS = (
     "status",
     "error",
     "completed",
+    "run_status",  # completed | fall | timeout | stopped | quit (status: the row's ok | error)
     "reason",
     "time_s",
     "score",
@@ -329,6 +330,7 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
     row.update(
         status="ok",
         completed=card.completed,
+        run_status=card.status,
         reason=card.reason,
         time_s=card.time_s,
         score=card.score,
@@ -396,7 +398,7 @@ class ResultsStore:
 def _column(name: str, values: list[str]):
     import pyarrow as pa
 
-    if name in ("key", "course", "rider", "scheme", "status", "error", "reason"):
+    if name in ("key", "course", "rider", "scheme", "status", "error", "reason", "run_status"):
         return pa.array([str(v) for v in values], pa.string())
     if name == "completed":
         return pa.array([None if v in ("", None) else str(v) == "True" for v in values], pa.bool_())

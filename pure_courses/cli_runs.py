@@ -36,7 +36,7 @@ examples:
   pure-courses batch spec.yaml --executor ray [--address HOST:PORT]
 
 Results: DIR/results.csv (one row per run, appended as each finishes), DIR/results.parquet,
-DIR/summary.txt and DIR/scores.png. The spec format is in README.md ("Batch scoring").
+DIR/summary.txt, DIR/summary.md and DIR/scores.png. The spec format is in README.md ("Batch scoring").
 """
 
 
@@ -276,7 +276,7 @@ def _batch(args: argparse.Namespace) -> int:
     )
 
     from pure_courses.batch import expand, load_batch_spec, run_batch, spec_from_options
-    from pure_courses.report import plot_scores, summary_table
+    from pure_courses.report import write_summary
 
     if args.jobs is not None and args.jobs < 1:
         raise PureCoursesError(f"--jobs: expected a whole number >= 1, got {args.jobs}")
@@ -332,12 +332,8 @@ def _batch(args: argparse.Namespace) -> int:
             rerun_dir=None if args.rerun_dir is None else str(args.rerun_dir),
             on_row=on_row,
         )
-    stdout = Console(file=sys.stdout, width=120)
-    table = summary_table(outcome.rows, title=f"batch summary ({out})")
-    stdout.print(table)
-    with (out / "summary.txt").open("w") as fh:
-        Console(file=fh, width=120).print(table)
-    png = plot_scores(outcome.rows, out / "scores.png")
+    stdout = Console(file=sys.stdout, width=160)
+    png = write_summary(outcome.rows, out, f"batch summary ({out})", stdout)["png"]
     rate = 60.0 * outcome.ran / outcome.wall_s if outcome.wall_s > 0 else 0.0
     console.print(
         f"{outcome.ran} run(s) in {outcome.wall_s:.1f} s ({rate:.0f}/min), {outcome.skipped} already done,"

@@ -8,7 +8,15 @@ from rich.table import Table
 
 from pure_courses.scoring import METRIC_UNITS, ScoreCard
 
-__all__ = ["card_renderable", "print_card"]
+__all__ = [
+    "card_renderable",
+    "plot_scores",
+    "print_card",
+    "summary_markdown",
+    "summary_rows",
+    "summary_table",
+    "write_summary",
+]
 
 
 def _fmt(value) -> str:
@@ -65,108 +73,238 @@ def _num(v) -> float | None:
         return None
 
 
-def summary_rows(rows: list[dict]) -> list[dict]:
-    """Per course × scheme: runs, completion rate, mean time, mean infractions, mean score."""
-    groups: dict[tuple[str, str], list[dict]] = {}
-    for r in rows:
-        groups.setdefault((r["course"], r["scheme"]), []).append(r)
+SWEEP_KEYS = ("nu", "nu_p", "nu_i", "nu_z")
+FAILED = ("fall", "timeout", "stopped", "quit")
+_MARKERS = {"fall": "X", "timeout": "v", "stopped": "s", "quit": "d"}
+
+
+def _ok(rows: list[dict]) -> list[dict]:
+    return [r for r in rows if r.get("status") == "ok"]
+
+
+def run_status(row: dict) -> str:
+    """A batch row's run status (``run_status``; older rows: from ``completed``/``reason``)."""
+    status = row.get("run_status") or ""
+    if status:
+        return str(status)
+    if str(row.get("completed")) == "True":
+        return "completed"
+    reason = str(row.get("reason", ""))
+    return {"fall": "fall", "timeout": "timeout"}.get(reason, "quit")
+
+
+def swept_keys(rows: list[dict]) -> list[str]:
+    """The sensitivities that take more than one value within some course × rider × scheme."""
     out = []
-    for (course, scheme), rs in sorted(groups.items()):
-        ok = [r for r in rs if r.get("status") == "ok"]
-        done = [r for r in ok if str(r.get("completed")) == "True"]
-        times = [_num(r["time_s"]) for r in done]
-        infr = [_num(r["infractions"]) or 0.0 for r in ok]
+    for name in SWEEP_KEYS:
+        values: dict[tuple, set] = {}
+        for r in _ok(rows):
+            v = _num(r.get(name))
+            if v is not None:
+                values.setdefault((r["course"], r["rider"], r["scheme"]), set()).add(v)
+        if any(len(v) > 1 for v in values.values()):
+            out.append(name)
+    return out
+
+
+def _mean_sd(values: list[float]) -> tuple[float | None, float | None]:
+    if not values:
+        return None, None
+    m = sum(values) / len(values)
+    if len(values) < 2:
+        return m, 0.0
+    return m, (sum((v - m) ** 2 for v in values) / (len(values) - 1)) ** 0.5
+
+
+def summary_rows(rows: list[dict]) -> list[dict]:
+    """Per course × rider × scheme × value of every swept key: runs, errors, completion rate,
+    failures by status, score mean, sample sd and min, and the time of the completed runs [s]
+    (mean and sd)."""
+    swept = swept_keys(rows)
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        values = tuple(_num(r.get(k)) for k in swept)
+        groups.setdefault((r["course"], r["rider"], r["scheme"], values), []).append(r)
+
+    def order(item):
+        (course, rider, scheme, values), _ = item
+        return course, rider, scheme, tuple(-1.0 if v is None else v for v in values)
+
+    out = []
+    for (course, rider, scheme, values), rs in sorted(groups.items(), key=order):
+        ok = _ok(rs)
+        statuses = [run_status(r) for r in ok]
         scores = [_num(r["score"]) or 0.0 for r in ok]
+        times = [_num(r["time_s"]) for r, st in zip(ok, statuses, strict=True) if st == "completed"]
+        score_m, score_sd = _mean_sd(scores)
+        time_m, time_sd = _mean_sd([t for t in times if t is not None])
         out.append(
             {
                 "course": course,
+                "rider": rider,
                 "scheme": scheme,
+                **dict(zip(swept, values, strict=True)),
                 "runs": len(rs),
                 "errors": len(rs) - len(ok),
-                "completion_rate": len(done) / len(ok) if ok else 0.0,
-                "mean_time_s": sum(times) / len(times) if times else None,
-                "mean_infractions": sum(infr) / len(infr) if infr else None,
-                "mean_score": sum(scores) / len(scores) if scores else None,
+                "completion_rate": statuses.count("completed") / len(ok) if ok else 0.0,
+                **{k: statuses.count(k) for k in FAILED},
+                "score_mean": score_m,
+                "score_sd": score_sd,
+                "score_min": min(scores) if scores else None,
+                "time_mean_s": time_m,
+                "time_sd_s": time_sd,
             }
         )
     return out
 
 
-def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
-    table = Table(title=title)
-    for col in (
-        "course",
-        "scheme",
-        "runs",
-        "errors",
-        "completed",
-        "mean time [s]",
-        "infractions",
-        "score",
-    ):
-        table.add_column(col, justify="left" if col in ("course", "scheme") else "right")
+def _pm(mean, sd, digits: int) -> str:
+    return "—" if mean is None else f"{mean:.{digits}f} ± {sd:.{digits}f}"
+
+
+def summary_cells(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
+    """Header and text cells of the batch summary (fixed decimals: sensitivities 2, score 1,
+    time 2), shared by the terminal table and ``summary.md``."""
+    swept = swept_keys(rows)
+    header = [
+        "course", "rider", "scheme", *swept, "runs", "errors", "completed",
+        *FAILED, "score mean ± sd", "score min", "time [s] mean ± sd (completed)",
+    ]  # fmt: skip
+    cells = []
     for s in summary_rows(rows):
-        table.add_row(
-            s["course"],
-            s["scheme"],
-            str(s["runs"]),
-            str(s["errors"]),
-            f"{100 * s['completion_rate']:.0f} %",
-            _fmt(s["mean_time_s"]),
-            _fmt(s["mean_infractions"]),
-            _fmt(s["mean_score"]),
+        cells.append(
+            [
+                s["course"],
+                s["rider"],
+                s["scheme"],
+                *("—" if s[k] is None else f"{s[k]:.2f}" for k in swept),
+                str(s["runs"]),
+                str(s["errors"]),
+                f"{100 * s['completion_rate']:.0f} %",
+                *(str(s[k]) for k in FAILED),
+                _pm(s["score_mean"], s["score_sd"], 1),
+                "—" if s["score_min"] is None else f"{s['score_min']:.1f}",
+                _pm(s["time_mean_s"], s["time_sd_s"], 2),
+            ]
         )
+    return header, cells
+
+
+def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
+    """The batch summary as a rich table (see :func:`summary_cells`)."""
+    header, cells = summary_cells(rows)
+    table = Table(title=title)
+    for col in header:
+        table.add_column(col, justify="left" if col in ("course", "rider", "scheme") else "right")
+    for row in cells:
+        table.add_row(*row)
     return table
 
 
-def plot_scores(rows: list[dict], path) -> str | None:
-    """PNG of the mean score against each swept sensitivity, one line per course and scheme.
+SUMMARY_NOTE = (
+    "score: 100 × route completion × Π(1 − penalty) × failure factor (fall 0.5, timeout 0.7); "
+    "sd is the sample standard deviation over the group's runs (seeds); time counts completed "
+    "runs only; fall/timeout/stopped/quit count runs by status."
+)
 
-    Returns the path written, or None when nothing was swept (a bar chart of the score per
-    course is drawn instead, so every batch has its picture).
-    """
+
+def summary_markdown(rows: list[dict], title: str = "Batch summary") -> str:
+    """The batch summary as a Markdown table (``summary.md``)."""
+    header, cells = summary_cells(rows)
+    right = [c not in ("course", "rider", "scheme") for c in header]
+    lines = [f"# {title}", "", "| " + " | ".join(header) + " |"]
+    lines.append("|" + "|".join("---:" if r else "---" for r in right) + "|")
+    lines += ["| " + " | ".join(row) + " |" for row in cells]
+    return "\n".join([*lines, "", SUMMARY_NOTE, ""])
+
+
+def write_summary(rows: list[dict], out_dir, title: str, console: Console | None = None) -> dict:
+    """Print the batch summary and write ``summary.txt``, ``summary.md`` and ``scores.png`` in
+    ``out_dir``; returns their paths."""
+    from pathlib import Path
+
+    out = Path(out_dir)
+    table = summary_table(rows, title=title)
+    (console or Console(width=160)).print(table)
+    with (out / "summary.txt").open("w") as fh:
+        Console(file=fh, width=160).print(table)
+        fh.write(SUMMARY_NOTE + "\n")
+    (out / "summary.md").write_text(summary_markdown(rows, title))
+    png = plot_scores(rows, out / "scores.png")
+    return {"txt": out / "summary.txt", "md": out / "summary.md", "png": png}
+
+
+def plot_scores(rows: list[dict], path) -> str:
+    """PNG of the score against each swept key: one panel per key that varies, one line per
+    course × rider × scheme (the mean over the group's runs with sd error bars), and every failed
+    run as a marker of its status. With nothing swept: one bar per course × rider × scheme."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    ok = [r for r in rows if r.get("status") == "ok"]
-    swept = []
-    for name in ("nu", "nu_p", "nu_i", "nu_z"):
-        for scheme in {r["scheme"] for r in ok}:
-            vals = {r[name] for r in ok if r["scheme"] == scheme and r[name] != ""}
-            if len(vals) > 1:
-                swept.append((scheme, name))
-    fig, ax = plt.subplots(figsize=(8, 4.5), dpi=110)
-    if swept:
-        for scheme, name in sorted(swept):
-            for course in sorted({r["course"] for r in ok}):
+    ok = _ok(rows)
+    swept = swept_keys(rows)
+    lines = sorted({(r["course"], r["rider"], r["scheme"]) for r in ok})
+    n = max(1, len(swept))
+    fig, axes = plt.subplots(1, n, figsize=(5.5 * n + 2.5, 4.6), dpi=110, squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    used_status: set[str] = set()
+    for ax, name in zip(axes[0], swept or [None], strict=True):
+        if name is None:
+            labels = [" · ".join(line) for line in lines]
+            stats = [
+                _mean_sd(
+                    [
+                        _num(r["score"]) or 0.0
+                        for r in ok
+                        if (r["course"], r["rider"], r["scheme"]) == line
+                    ]
+                )
+                for line in lines
+            ]
+            ax.bar(range(len(lines)), [m or 0.0 for m, _ in stats],
+                   yerr=[sd or 0.0 for _, sd in stats], capsize=4, color=colours[0])  # fmt: skip
+            ax.set_xticks(range(len(lines)), labels, rotation=30, ha="right", fontsize=7)
+            ax.set_title("score per course · rider · scheme (nothing swept)")
+        else:
+            for k, line in enumerate(lines):
+                colour = colours[k % len(colours)]
                 pts: dict[float, list[float]] = {}
                 for r in ok:
-                    if r["scheme"] == scheme and r["course"] == course and r[name] != "":
-                        pts.setdefault(float(r[name]), []).append(float(r["score"]))
-                if pts:
-                    xs = sorted(pts)
-                    ax.plot(xs, [sum(pts[x]) / len(pts[x]) for x in xs], marker="o",
-                            label=f"{course} · {scheme} ({name})")  # fmt: skip
-        ax.set_xlabel("sensitivity")
-        ax.set_ylabel("mean score (0–100)")
-        ax.set_title("score against the swept sensitivity")
+                    v = _num(r.get(name))
+                    if (r["course"], r["rider"], r["scheme"]) != line or v is None:
+                        continue
+                    score = _num(r["score"]) or 0.0
+                    pts.setdefault(v, []).append(score)
+                    status = run_status(r)
+                    if status != "completed":
+                        used_status.add(status)
+                        ax.scatter([v], [score], marker=_MARKERS.get(status, "o"), s=46,
+                                   facecolors="none" if status == "quit" else colour,
+                                   edgecolors=colour, zorder=3)  # fmt: skip
+                if not pts:
+                    continue
+                xs = sorted(pts)
+                stats = [_mean_sd(pts[x]) for x in xs]
+                ax.errorbar(xs, [m for m, _ in stats], yerr=[sd for _, sd in stats], marker="o",
+                            ms=4, capsize=3, color=colour, label=" · ".join(line))  # fmt: skip
+            unit = " [1/s]" if name == "nu_i" else ""
+            ax.set_xlabel(f"{name}{unit}")
+            ax.set_title(f"score against {name}")
+        ax.set_ylim(0, 105)
+        ax.set_ylabel("score (0–100): mean ± sd")
+        ax.grid(alpha=0.3)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    for status in FAILED:
+        if status in used_status:
+            handles.append(plt.Line2D([], [], ls="", marker=_MARKERS[status], color="0.3"))
+            labels.append(f"a run ending in {status}")
+    if handles:
+        fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
+        fig.tight_layout(rect=(0, 0, 1 - 2.4 / (5.5 * n + 2.5), 1))
     else:
-        courses = sorted({r["course"] for r in ok})
-        means = [
-            sum(float(r["score"]) for r in ok if r["course"] == c)
-            / max(1, sum(1 for r in ok if r["course"] == c))
-            for c in courses
-        ]
-        ax.bar(courses, means)
-        ax.set_ylabel("mean score (0–100)")
-        ax.set_title("score per course (nothing swept)")
-        ax.tick_params(axis="x", rotation=45)
-    ax.set_ylim(0, 105)
-    if swept:
-        ax.legend(fontsize=7, loc="lower left")
-    fig.tight_layout()
+        fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
     return str(path)
