@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 from rich.console import Console, Group
 from rich.panel import Panel
 from rich.table import Table
@@ -268,8 +270,11 @@ def plot_scores(rows: list[dict], path) -> str:
             ax.set_xticks(range(len(lines)), labels, rotation=30, ha="right", fontsize=7)
             ax.set_title("score per course · rider · scheme (nothing swept)")
         else:
+            values = sorted({v for r in ok if (v := _num(r.get(name))) is not None})
+            step = min((b - a for a, b in itertools.pairwise(values)), default=1.0)
             for k, line in enumerate(lines):
                 colour = colours[k % len(colours)]
+                dodge = (k - (len(lines) - 1) / 2) * 0.08 * step / max(1, len(lines))
                 pts: dict[float, list[float]] = {}
                 for r in ok:
                     v = _num(r.get(name))
@@ -280,14 +285,14 @@ def plot_scores(rows: list[dict], path) -> str:
                     status = run_status(r)
                     if status != "completed":
                         used_status.add(status)
-                        ax.scatter([v], [score], marker=_MARKERS.get(status, "o"), s=46,
+                        ax.scatter([v + dodge], [score], marker=_MARKERS.get(status, "o"), s=46,
                                    facecolors="none" if status == "quit" else colour,
                                    edgecolors=colour, zorder=3)  # fmt: skip
                 if not pts:
                     continue
                 xs = sorted(pts)
                 stats = [_mean_sd(pts[x]) for x in xs]
-                ax.errorbar(xs, [m for m, _ in stats], yerr=[sd for _, sd in stats], marker="o",
+                ax.errorbar([x + dodge for x in xs], [m for m, _ in stats], yerr=[sd for _, sd in stats], marker="o",
                             ms=4, capsize=3, color=colour, label=" · ".join(line))  # fmt: skip
             unit = " [1/s]" if name == "nu_i" else ""
             ax.set_xlabel(f"{name}{unit}")
@@ -295,11 +300,16 @@ def plot_scores(rows: list[dict], path) -> str:
         ax.set_ylim(0, 105)
         ax.set_ylabel("score (0–100): mean ± sd")
         ax.grid(alpha=0.3)
-    handles, labels = axes[0][0].get_legend_handles_labels()
+    handles, labels = [], []
+    for ax in axes[0]:
+        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in labels:
+                handles.append(h)
+                labels.append(label)
     for status in FAILED:
         if status in used_status:
             handles.append(plt.Line2D([], [], ls="", marker=_MARKERS[status], color="0.3"))
-            labels.append(f"a run ending in {status}")
+            labels.append(f"one run, status {status}")
     if handles:
         fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
         fig.tight_layout(rect=(0, 0, 1 - 2.4 / (5.5 * n + 2.5), 1))
