@@ -18,6 +18,8 @@ END_TITLES = {
     "fall": "Fall",
     "timeout": "Time limit",
     "request": "Run stopped",
+    "quit": "Ride ended (quit)",
+    "max-time": "Time's up (--max-seconds)",
 }
 """End-screen title per end reason of a run."""
 
@@ -27,6 +29,7 @@ _TERM_LABELS = {
     "wall_contact": "wall",
     "projected_hit": "projected",
     "missed_checkpoint": "gates",
+    "failure_factor": "failure",
 }
 _MAX_LISTED = 4  # infractions listed one per line; the rest are counted
 
@@ -46,7 +49,8 @@ def card_lines(card: Any) -> list[str]:
     """The score card in short lines: time, score with its terms, the main metrics, braking (on
     courses with an indicator), infractions and the run's scheme and sensitivities."""
     m = card.metrics
-    verdict = "completed" if card.completed else f"not completed ({card.reason})"
+    status = getattr(card, "status", "") or ("completed" if card.completed else card.reason)
+    verdict = "completed" if status == "completed" else f"status {status} ({card.reason})"
     terms = [f"{_TERM_LABELS.get(k, k)} {v:.2f}" for k, v in card.terms.items()]
     lines = [
         f"{verdict} in {card.time_s:.2f} s",
@@ -72,7 +76,9 @@ def card_lines(card: Any) -> list[str]:
         counts = {k: v for k, v in card.counts().items() if v}
         lines.append("infractions: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
         for inf in card.infractions[:_MAX_LISTED]:
-            lines.append(f"   {inf.t:6.2f} s  {inf.kind:<18} at ({inf.x:.2f}, {inf.y:.2f}) m")
+            what = f"{inf.kind} {inf.detail}" if inf.kind == "missed_checkpoint" else inf.kind
+            impact = f"  {inf.value:.2f} m/s" if inf.kind == "wall_contact" else ""
+            lines.append(f"   {inf.t:6.2f} s  {what:<18} at ({inf.x:.2f}, {inf.y:.2f}) m{impact}")
         if len(card.infractions) > _MAX_LISTED:
             lines.append(f"   … and {len(card.infractions) - _MAX_LISTED} more")
     else:

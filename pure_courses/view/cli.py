@@ -15,7 +15,13 @@ PRACTICE_EPILOG = """\
 keys (also on screen with H):
   W/S or Up/Down     lean forward / back        A/D or Left/Right  lean left / right
   Q/E                twist left / right (spin)  Tab                choose a sensitivity
-  + / -              raise / lower it by 0.05   P pause   R restart   Esc quit
+  + / -              raise / lower it by 0.05   P pause   H help (time stands still)
+  R                  restart (the attempt so far is kept)
+  Esc                end the attempt and show the score card; Esc again or Q quits
+
+The clock starts at your first riding key after a 3-2-1. Each attempt is written: the first
+to --json/--record FILE, attempt N to FILE-attemptN.json. Ctrl-C ends the attempt, writes its
+files and exits with 130.
 
 examples:
   pure-courses practice slalom                          ride a shipped course in a window
@@ -25,7 +31,8 @@ examples:
 
 A key script lists timed key downs/ups in simulated seconds:
   [{t: 0.5, down: w}, {t: 3.0, up: w}, {t: 3.5, down: s}, {t: 5.0, up: s}]
-At the end (goal, fall, time limit, Esc) the score card is shown and printed.
+At the end (goal, fall, time limit, Esc) the score card is shown and printed. Without a
+display, practice refuses to start (use --headless --key-script FILE).
 """
 
 
@@ -91,9 +98,11 @@ def run_practice(args: argparse.Namespace) -> int:
     from pure_courses.cli_runs import sensitivities_from
     from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, resolve_course
-    from pure_courses.view.practice import PracticeSession
+    from pure_courses.view.practice import NO_DISPLAY, PracticeSession, display_available
     from pure_courses.view.snapshot import parse_snapshot_spec
 
+    if not args.headless and not display_available():
+        raise PureCoursesError(NO_DISPLAY)
     if args.headless and not args.key_script:
         raise PureCoursesError("--headless needs --key-script FILE (nobody is at the keyboard)")
     if args.key_script and not Path(args.key_script).is_file():
@@ -120,8 +129,9 @@ def run_practice(args: argparse.Namespace) -> int:
     if args.record:
         from pure_courses.rider.record import Recorder
 
-        sim.add_observer(Recorder(args.record))
-        session.recording = True
+        recorder = Recorder(args.record)
+        sim.add_observer(recorder)
+        session.set_recorder(recorder)
     if args.rerun:
         from pure_courses.telemetry import attach_rerun
 

@@ -14,10 +14,16 @@ dropped (the HUD says the simulation is slower than real time) instead of spiral
 same pass is fed a nominal ``1 / fps`` per pass and never waits or paints, so it runs as fast as
 the simulation can (with SDL's dummy video driver; the keyboard rider then plays its key script).
 
-Session keys: H help overlay, P pause, R restart, Esc quit, Tab (Shift+Tab) chooses which of the
+In a window the ride opens with the help and a visible 3-2-1 (:data:`COUNTDOWN_S`); the clock
+starts at the first riding key after it, and whenever the help overlay shows, time stands still.
+
+Session keys: H help overlay, P pause, R restart (the attempt so far is kept), Esc ends the
+attempt and shows the end card (Esc again, or Q, quits), Tab (Shift+Tab) chooses which of the
 scheme's sensitivities +/- changes (by :data:`SENSITIVITY_STEP`, within [0, 1]); every other key
-goes to the rider. At the end (goal, fall, time limit, quit) the score card is shown on the screen
-and printed to the terminal.
+goes to the rider. At the end of each attempt (goal, fall, time limit, ``quit``, ``max-time``) the
+score card is shown on the screen and printed to the terminal, and its files are written: attempt
+``n > 1`` goes to ``NAME-attemptN.json`` beside ``NAME.json`` (the card and the recording alike).
+Ctrl-C in the terminal ends the attempt the same way, writes its files and re-raises (exit 130).
 """
 
 from __future__ import annotations
@@ -37,12 +43,52 @@ from pure_courses.view.card import card_lines, card_title
 from pure_courses.view.render import SIZE_PX, HudState, Renderer
 from pure_courses.view.snapshot import SnapshotRequest, due
 
-__all__ = ["MAX_CATCH_UP_S", "RENDER_HZ", "SENSITIVITY_STEP", "PracticeSession"]
+__all__ = [
+    "COUNTDOWN_S",
+    "MAX_CATCH_UP_S",
+    "NO_DISPLAY",
+    "RENDER_HZ",
+    "SENSITIVITY_STEP",
+    "PracticeSession",
+    "attempt_path",
+    "display_available",
+]
 
 RENDER_HZ = 60.0  # [Hz] window frames
 MAX_CATCH_UP_S = 0.25  # [s] most simulated time one window frame may catch up
 SENSITIVITY_STEP = 0.05  # one press of +/-
 MESSAGE_S = 1.5  # [s] how long a message stays on the map
+COUNTDOWN_S = 3.0  # [s] the 3-2-1 before a window ride can start
+NO_DISPLAY = "no display: use --headless --key-script FILE"
+
+
+def display_available() -> bool:
+    """Whether a window can be shown: SDL's dummy/offscreen drivers show nothing, and on Linux
+    without ``DISPLAY`` or ``WAYLAND_DISPLAY`` no window opens."""
+    import sys
+
+    if os.environ.get("SDL_VIDEODRIVER", "").lower() in ("dummy", "offscreen"):
+        return False
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+def attempt_path(path: str | Path, attempt: int) -> Path:
+    """The file of attempt ``attempt``: ``card.json`` for the first, ``card-attempt2.json``
+    (``ride-attempt2.json.gz``) for the second, and so on.
+
+    >>> str(attempt_path("out/ride.json.gz", 3))
+    'out/ride-attempt3.json.gz'
+    """
+    path = Path(path)
+    if attempt <= 1:
+        return path
+    name = path.name
+    suffix = "".join(path.suffixes[-2:]) if name.endswith(".gz") else path.suffix
+    stem = name[: len(name) - len(suffix)] if suffix else name
+    return path.with_name(f"{stem}-attempt{attempt}{suffix}")
+
 
 _PLUS = {pygame.K_PLUS, pygame.K_EQUALS, pygame.K_KP_PLUS}
 _MINUS = {pygame.K_MINUS, pygame.K_KP_MINUS, pygame.K_UNDERSCORE}
@@ -59,7 +105,7 @@ class PracticeSession:
     headless : bool
         No waiting and no painting (SDL's dummy driver): as fast as the simulation runs.
     max_seconds : float, optional
-        End the run (reason ``request``) after this much simulated time [s].
+        End the run (reason ``max-time``, status timeout) after this much simulated time [s].
     fps : float
         Window frames per second (also the headless pass length, ``1 / fps`` of simulated time).
     size : (int, int)
@@ -71,6 +117,11 @@ class PracticeSession:
         Where to write the score card as JSON at the end.
     console : rich.console.Console, optional
         Where to print the score card (default: standard output).
+    countdown_s : float, optional
+        The count before a window ride can start [s] (default :data:`COUNTDOWN_S`; headless: no
+        count and no wait for a key).
+    recorder : Recorder, optional
+        The input recorder observing ``sim``: each attempt's recording goes to its own file.
 
     Notes
     -----
@@ -93,6 +144,8 @@ class PracticeSession:
         snapshots: Iterable[SnapshotRequest] = (),
         json_out: str | Path | None = None,
         console: Any = None,
+        countdown_s: float | None = None,
+        recorder: Any = None,
     ):
         self.sim = sim
         self.headless = headless
@@ -119,6 +172,20 @@ class PracticeSession:
         self.lagging = False
         self.changes: list[dict[str, float | str]] = []  # live sensitivity changes this attempt
         self.recording = False  # a recorder listens (live changes are recorded with the inputs)
+        self.attempt = 1
+        self.countdown_s = 0.0 if headless else COUNTDOWN_S if countdown_s is None else countdown_s
+        self._count_left = self.countdown_s
+        self.waiting = not headless  # for the first riding key after the count
+        self.recorder = None
+        self._record_base: Path | None = None
+        if recorder is not None:
+            self.set_recorder(recorder)
+
+    def set_recorder(self, recorder: Any) -> None:
+        """Write each attempt's recording beside the first (:func:`attempt_path`)."""
+        self.recorder = recorder
+        self.recording = True
+        self._record_base = None if recorder.path is None else Path(recorder.path)
 
     # ------------------------------------------------------------------ state
     @property
@@ -142,6 +209,7 @@ class PracticeSession:
             message=self._message if self._message_s > 0.0 else "",
             lagging=self.lagging,
             interactive=True,
+            countdown=self._countdown_text(),
         )
         pressed = getattr(self.sim.policy, "pressed_names", None)
         if pressed is not None:
@@ -150,6 +218,13 @@ class PracticeSession:
             state.card_title = card_title(self.card)
             state.card_lines = tuple(card_lines(self.card))
         return state
+
+    def _countdown_text(self) -> str:
+        if not self.waiting or self.finished:
+            return ""
+        if self._count_left > 0.0:
+            return str(math.ceil(self._count_left - 1e-9))
+        return "GO — press a riding key (W A S D, arrows)"
 
     def say(self, text: str) -> None:
         """Show ``text`` on the map for :data:`MESSAGE_S` seconds."""
@@ -185,20 +260,34 @@ class PracticeSession:
 
     def restart(self) -> None:
         """Back to the start: time, pose, torso, infractions, trail, score (the sensitivities as
-        adjusted are kept, so a rider can retry a setting)."""
+        adjusted are kept, so a rider can retry a setting). An attempt still running is ended
+        first (reason ``quit``) and its files written; the next attempt writes its own."""
+        self.end_attempt()
         self.sim.reset()
         self.card = None
         self.changes = []
         self.paused = False
         self._acc_s = 0.0
+        self.attempt += 1
+        self._count_left = self.countdown_s
+        self.waiting = not self.headless
+        if self.recorder is not None and self._record_base is not None:
+            self.recorder.path = attempt_path(self._record_base, self.attempt)
         self.sim.notify("on_start", self.sim)
-        self.say("restart")
+        self.say(f"attempt {self.attempt}")
+
+    def end_attempt(self, reason: str = "quit") -> None:
+        """End the attempt now (reason ``quit`` or ``max-time``), score it and write its files;
+        nothing happens when it has already ended."""
+        if self.finished:
+            return
+        self.keeper.end_reason = reason
+        self.sim.request_stop()
+        self._step(1, check_limit=False)
 
     def quit(self) -> None:
-        """End the ride; an attempt still running is ended (reason ``request``) and scored."""
-        if not self.finished:
-            self.sim.request_stop()
-            self._step(1)
+        """End the ride; an attempt still running is ended (reason ``quit``) and scored."""
+        self.end_attempt()
         self.running = False
 
     # ------------------------------------------------------------------ keys
@@ -206,6 +295,9 @@ class PracticeSession:
         """Session keys first (Esc, H, P, R, Tab, +/-); everything else goes to the rider."""
         if event.type == pygame.QUIT:
             self.quit()
+            return
+        if self.finished and event.type == pygame.KEYDOWN and event.key == pygame.K_q:
+            self.quit()  # on the end card Q quits (while riding it twists)
             return
         if event.type == pygame.WINDOWFOCUSLOST:  # keys released elsewhere would stay held
             release = getattr(self.sim.policy, "release_all", None)
@@ -216,12 +308,17 @@ class PracticeSession:
             return
         handler = getattr(self.sim.policy, "handle_event", None)
         if handler is not None and handler(event) and event.type == pygame.KEYDOWN:
+            if self.waiting and not self.show_help and self._count_left <= 0.0:
+                self.waiting = False  # the clock starts at the first riding key after 3-2-1
             self.show_help = False  # the first riding key closes the help
 
     def _session_key(self, event: pygame.event.Event) -> bool:
         key = event.key
         if key == pygame.K_ESCAPE:
-            self.quit()
+            if self.finished:
+                self.quit()
+            else:
+                self.end_attempt()  # the end card; Esc again (or Q) quits
         elif key == pygame.K_h:
             self.show_help = not self.show_help
         elif key == pygame.K_p:
@@ -263,7 +360,10 @@ class PracticeSession:
             if not self.running:
                 return
         self._message_s = max(0.0, self._message_s - wall_dt)
-        if not (self.paused or self.finished):
+        if self.waiting:
+            if not (self.show_help or self.paused or self.finished):
+                self._count_left = max(0.0, self._count_left - wall_dt)
+        elif not (self.paused or self.finished or self.show_help):
             hz = self.sim.config.control_hz
             self._acc_s += wall_dt
             self.lagging = self._acc_s > MAX_CATCH_UP_S
@@ -276,10 +376,11 @@ class PracticeSession:
             self.draw()
             pygame.display.flip()
 
-    def _step(self, n: int) -> None:
+    def _step(self, n: int, check_limit: bool = True) -> None:
         sim = self.sim
         for _ in range(n):
-            if self.max_steps is not None and sim.step_index >= self.max_steps - 1:
+            if check_limit and self.max_steps is not None and sim.step_index >= self.max_steps - 1:
+                self.keeper.end_reason = "max-time"
                 sim.request_stop()
             sim.step()
             if sim.result is not None:
@@ -290,13 +391,16 @@ class PracticeSession:
         sim = self.sim
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
         self.keeper.run_info["sensitivity_changes"] = list(self.changes)
+        self.keeper.run_info["attempt"] = self.attempt
         sim.notify("on_end", sim, sim.result)
+        self.keeper.end_reason = None
         self.card = self.keeper.card
         self.cards.append(self.card)
         self._print_card()
         if self.json_out is not None:
-            self.json_out.parent.mkdir(parents=True, exist_ok=True)
-            self.json_out.write_text(json.dumps(self.card.to_dict(), indent=2) + "\n")
+            path = attempt_path(self.json_out, self.attempt)
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(json.dumps(self.card.to_dict(), indent=2) + "\n")
 
     def _print_card(self) -> None:
         from pure_courses.report import print_card
@@ -329,16 +433,17 @@ class PracticeSession:
         try:
             while self.running:
                 wall_dt = None if clock is None else clock.tick(self.fps) / 1000.0
-                try:
-                    self.tick(wall_dt)
-                except KeyboardInterrupt:  # Ctrl+C in the terminal: end and score, like Esc
-                    self.quit()
+                self.tick(wall_dt)
                 if self.headless and self.finished:
                     self.running = False
             if self.card is not None:  # times the run never reached: the end screen
                 for request in self.snapshots:
                     self.renderer.snapshot(request.path, None, self.hud())
                 self.snapshots.clear()
+        except KeyboardInterrupt:  # Ctrl+C: end, score and write the attempt, then exit 130
+            self.end_attempt()
+            self.running = False
+            raise
         finally:
             self.close()
         return self.card

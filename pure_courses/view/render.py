@@ -100,7 +100,7 @@ HELP_LINES = (
     ("P", "pause"),
     ("R", "restart"),
     ("H", "show / hide this help"),
-    ("Esc", "quit (prints the score card)"),
+    ("Esc", "end the attempt: score card (Esc or Q again: quit)"),
 )
 
 
@@ -125,6 +125,7 @@ class HudState:
     interactive: bool = False
     card_title: str = ""
     card_lines: tuple[str, ...] | None = None
+    countdown: str = ""  # the 3-2-1 (then "GO ...") before the clock starts
 
     @classmethod
     def from_sim(cls, sim: Any, **kw: Any) -> HudState:
@@ -301,7 +302,11 @@ class Renderer:
             _dashed(surface, ROUTE, self._pts(course.route), 1, dash_px=8)
         for i, (a, b) in enumerate(course.checkpoints):
             colour = GATE_DONE if i in self.gates else GATE
-            _dashed(surface, colour, self._pts((a, b)), max(2, cam.px(0.03)), dash_px=10)
+            pa, pb = self._pts((a, b))
+            _dashed(surface, colour, (pa, pb), max(2, cam.px(0.03)), dash_px=10)
+            number = self.fonts.small.render(str(i + 1), True, colour)  # gates count from 1
+            end = pb if pb[0] >= pa[0] else pa
+            surface.blit(number, number.get_rect(midleft=(end[0] + 6, end[1])))
         goal = course.goal
         gc, gr = cam.to_screen(*goal.center), cam.px(goal.radius)
         _alpha_circle(surface, GOAL, gc, gr, 60)
@@ -393,6 +398,11 @@ class Renderer:
             self._draw_card(surface, hud)
         elif hud.show_help:
             self._draw_help(surface)
+            tip = "the clock starts after 3-2-1, at your first riding key · H closes this"
+            _banner(surface, fonts.normal, tip, (rect.centerx, rect.bottom - 30))
+        elif hud.countdown:
+            font = fonts.title if len(hud.countdown) <= 2 else fonts.large
+            _banner(surface, font, hud.countdown, rect.center)
 
     def _panel(
         self, surface: pygame.Surface, width: int, height: int, avoid: tuple[int, int] | None = None
@@ -435,7 +445,7 @@ class Renderer:
             surface.blit(line, (box.left + 24, y))
             y += row
         if hud.interactive:
-            hint = fonts.small.render("R ride again  ·  Esc quit", True, DIM)
+            hint = fonts.small.render("R ride again  ·  Esc or Q quit", True, DIM)
             surface.blit(hint, (box.left + 24, box.bottom - 30))
 
     # ------------------------------------------------------------------ the HUD
@@ -557,7 +567,7 @@ class Renderer:
         target as a tick. Frontal lean and twist are positive to the left (SPEC.md §2), so the
         bar puts their positive end on the left, as the rider sees it."""
         lo, hi = range_deg
-        self._label_value(surface, label, f"{_signed(value_deg)}°", left, y, width)
+        self._label_value(surface, label, _worded(value_deg, names, positive_left), left, y, width)
         bar = pygame.Rect(left, y + 24, width, 12)
         pygame.draw.rect(surface, BAR_BG, bar, border_radius=3)
 
@@ -584,16 +594,20 @@ class Renderer:
         worst = max(abs(tf), abs(tl)) / self.fall_tilt_deg
         colour = WARN if worst > 0.5 else TEXT
         surface.blit(fonts.bold.render("Tilt", True, TEXT), (left, y))
-        value = fonts.normal.render(f"fwd {_signed(tf)}°  left {_signed(tl)}°", True, colour)
+        tilt = f"{_worded(tf, ('back', 'fwd'), False)}  {_worded(tl, ('left', 'right'), True)}"
+        value = fonts.normal.render(tilt, True, colour)
         surface.blit(value, value.get_rect(topright=(left + width, y)))
         y += 24
         tp_f, tp_l = frame.tau_p
-        tau = fonts.normal.render(
-            f"fwd {_signed(tp_f)}  left {_signed(tp_l)}  of {self.tau_p_ref_nm:.0f} N m", True, TEXT
+        moment = (
+            f"{_worded(tp_f, ('back', 'fwd'), False, ' N m')}  "
+            f"{_worded(tp_l, ('left', 'right'), True, ' N m')}  (ref {self.tau_p_ref_nm:.0f})"
         )
-        surface.blit(fonts.bold.render("τ_p", True, TEXT), (left, y))
+        surface.blit(fonts.bold.render("Interaction", True, TEXT), (left, y))
+        tau = fonts.normal.render(moment, True, TEXT)
         surface.blit(tau, tau.get_rect(topright=(left + width, y)))
-        return y + 32
+        surface.blit(fonts.small.render("moment", True, TEXT), (left, y + 20))
+        return y + 44
 
     def _infraction_rows(self, surface, left: int, y: int) -> int:
         fonts = self.fonts
@@ -606,7 +620,7 @@ class Renderer:
         y += 24
         n_gates = len(self.course.checkpoints)
         if n_gates:
-            gates = f"gates {len(self.gates)}/{n_gates}"
+            gates = f"gates passed {len(self.gates)} of {n_gates}"
             surface.blit(fonts.normal.render(gates, True, DIM), (left + 120, y))
             y += 24
         return y + 8
@@ -646,10 +660,16 @@ _SENS_LABEL = {"nu": "nu  (ν)", "nu_p": "nu_p  (ν_P)", "nu_i": "nu_i  (ν_I)",
 
 
 # ---------------------------------------------------------------------- drawing helpers
-def _signed(value: float) -> str:
-    """``+1.2`` / ``-0.4`` / ``+0.0`` (never ``-0.0``), one decimal."""
-    text = f"{value:+.1f}"
-    return "+0.0" if text == "-0.0" else text
+def _worded(value: float, names: tuple[str, str], positive_first: bool, unit: str = "°") -> str:
+    """``7.0° left`` / ``12 N m fwd``: the size and the side in words, as the bar's ends are
+    labelled (``names`` = (left end, right end) of the bar; ``positive_first``: positive values
+    are the left end's side, as frontal lean and twist are, SPEC.md §2)."""
+    digits = 0 if unit.strip() == "N m" else 1
+    text = f"{abs(value):.{digits}f}{unit}"
+    if round(abs(value), digits) == 0:
+        return text
+    positive, negative = (names[0], names[1]) if positive_first else (names[1], names[0])
+    return f"{text} {positive if value > 0 else negative}"
 
 
 def _mix(a: Colour, b: Colour, w: float) -> Colour:

@@ -85,7 +85,8 @@ def test_headless_ride_prints_and_saves_the_card(tmp_path, capsys):
     )  # fmt: skip
     assert args.func(args) == 0
     card = json.loads(out.read_text())
-    assert card["reason"] == "request" and card["time_s"] == pytest.approx(4.0, abs=0.01)
+    assert card["reason"] == "max-time" and card["time_s"] == pytest.approx(4.0, abs=0.01)
+    assert card["status"] == "timeout"
     assert card["metrics"]["path_length_m"] > 1.0
     assert card["policy"] == "keyboard" and card["course"] == "hallway-forward"
     assert "path_length_m" in capsys.readouterr().out
@@ -123,3 +124,48 @@ def test_rerun_saves_an_rrd(tmp_path):
     )  # fmt: skip
     assert args.func(args) == 0
     assert rrd.is_file() and rrd.stat().st_size > 1000
+
+
+def test_no_display_is_one_line_and_exit_2(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run(
+        [sys.executable, "-m", "pure_courses.cli", "practice", "hallway-forward"],
+        cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env,
+    )  # fmt: skip
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines()[-1] == "no display: use --headless --key-script FILE"
+    assert "Traceback" not in proc.stderr
+
+
+def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = write_script(tmp_path, "[{t: 0.5, down: w}]\n")
+    out = tmp_path / "card.json"
+    rec = tmp_path / "ride.json"
+    (tmp_path / "slow.yaml").write_text(  # a long course, so the ride is still going at SIGINT
+        "name: long\narena: {min: [0, 0], max: [4, 400]}\nstart: {x: 2, y: 1}\n"
+        "time_limit_s: 3000\nroute: [[2, 1], [2, 399]]\ngoal: {center: [2, 399], radius: 0.3}\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pure_courses.cli", "practice", "slow.yaml", "--headless",
+         "--key-script", str(script), "--json", str(out), "--record", str(rec)],
+        cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env=dict(os.environ),
+    )  # fmt: skip
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err
+    card = json.loads(out.read_text())
+    assert card["status"] == "quit" and card["time_s"] > 0.5
+    assert json.loads(rec.read_text())["result"]["reason"] == "request"

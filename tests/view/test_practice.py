@@ -37,7 +37,8 @@ def test_w_then_release_moves_forward_and_the_card_reports_the_distance(
     assert abs(frames[-1].plane_f[2]) < math.radians(1.0)
     assert max(f.plane_f[2] for f in frames) > math.radians(5.0)
     assert card.metrics["path_length_m"] == pytest.approx(ahead, rel=0.05)
-    assert card.reason == "request" and card.time_s == pytest.approx(6.0, abs=0.01)
+    assert card.reason == "max-time" and card.status == "timeout"
+    assert card.time_s == pytest.approx(6.0, abs=0.01)
     saved = json.loads(out.read_text())
     assert saved["metrics"]["path_length_m"] == pytest.approx(card.metrics["path_length_m"])
     printed = capsys.readouterr().out
@@ -146,8 +147,12 @@ def test_quit_ends_the_run_and_prints_the_card(make_sim, helpers, pygame_display
     pygame.event.post(_key(pygame.K_KP_PLUS))
     pygame.event.post(_key(pygame.K_ESCAPE))
     session.tick()
-    assert not session.running
-    assert session.card is not None and session.card.reason == "request"
+    assert session.running, "the first Esc shows the end card"
+    assert session.card is not None and session.card.reason == "quit"
+    assert session.card.status == "quit"
+    pygame.event.post(_key(pygame.K_ESCAPE))
+    session.tick()
+    assert not session.running, "Esc on the end card quits"
     assert session.card.time_s == pytest.approx(sim.t) and sim.t < 1.05
     # The card names the setting the rider ended with and when it changed.
     run = session.card.run
@@ -155,7 +160,7 @@ def test_quit_ends_the_run_and_prints_the_card(make_sim, helpers, pygame_display
     assert run["sensitivity_changes"] == [
         {"t": pytest.approx(sim.t, abs=0.01), "name": "nu_p", "value": pytest.approx(nu_p + 0.05)}
     ]
-    assert "request" in capsys.readouterr().out
+    assert "quit" in capsys.readouterr().out
 
 
 def test_pause_stops_time_and_help_toggles(make_sim, pygame_display):
@@ -172,7 +177,10 @@ def test_pause_stops_time_and_help_toggles(make_sim, pygame_display):
     pygame.event.post(_key(pygame.K_p))
     pygame.event.post(_key(pygame.K_h))
     session.tick()
-    assert sim.t > t and session.hud().show_help
+    assert sim.t == t and session.hud().show_help, "the help overlay stops time too"
+    pygame.event.post(_key(pygame.K_h))
+    session.tick()
+    assert sim.t > t and not session.hud().show_help
 
 
 def test_the_clock_paces_the_steps(make_sim, pygame_display):
@@ -209,21 +217,25 @@ def test_the_window_loop_runs_in_real_time(make_sim, pygame_display, capsys):
     from pure_courses.view.render import DEVICE
 
     sim = make_sim("hallway-forward", [{"t": 0.2, "down": "w"}])
-    session = PracticeSession(sim)
+    session = PracticeSession(sim, countdown_s=0.0)
     esc = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_ESCAPE, mod=0)
     session.open()
     assert session.hud().show_help, "the help shows when a window opens"
+    pygame.event.post(_key(pygame.K_h))  # close the help; the clock waits for a riding key
+    pygame.event.post(_key(pygame.K_UP))
     for _ in range(10):
         session.tick()
+    assert sim.t > 0.0
     window, frame = pygame.display.get_surface(), session.renderer.last_frame
     assert window.get_size() == (1280, 720)
     assert tuple(window.get_at(session.renderer.camera.to_screen(frame.x, frame.y)))[:3] == DEVICE
-    pygame.time.set_timer(esc, 700, 1)
+    pygame.time.set_timer(esc, 700, 2)  # Esc: the end card; Esc again: quit
     t0, t_sim0 = time.perf_counter(), sim.t
     card = session.run()
     wall = time.perf_counter() - t0
-    assert 0.6 * wall < sim.t - t_sim0 <= wall + 0.05
-    assert card is not None and card.reason == "request"
+    assert 0.6 * 0.7 < sim.t - t_sim0 <= 0.7 + 0.1
+    assert wall >= 1.35 and not session.running
+    assert card is not None and card.reason == "quit"
     assert "score" in capsys.readouterr().out
 
 
@@ -233,30 +245,49 @@ def test_a_recorded_ride_replays_exactly_after_a_restart(make_sim, pygame_displa
 
     script = [{"t": 0.5, "down": "w"}, {"t": 1.5, "down": "a"}, {"t": 2.5, "up": "w"}]
     sim = make_sim("hallway-forward", script)
-    session = PracticeSession(sim, headless=True, max_seconds=3.0)
     path = tmp_path / "ride.json"
-    sim.add_observer(Recorder(path))
+    recorder = Recorder(path)
+    sim.add_observer(recorder)
+    session = PracticeSession(sim, headless=True, max_seconds=3.0, recorder=recorder,
+                              json_out=tmp_path / "card.json")  # fmt: skip
     session.open()
     while sim.t < 1.2:
         session.tick()
+    first = (sim.loop.pos_x, sim.loop.pos_y)
     pygame.event.post(_key(pygame.K_r))
     session.run()
     assert session.card.time_s == pytest.approx(3.0, abs=0.01)
-    replay = simulation_from_recording(path)
+    # Both attempts are kept: the first (ended at the restart, quit) and the second.
+    assert [c.run["attempt"] for c in session.cards] == [1, 2]
+    one = json.loads((tmp_path / "card.json").read_text())
+    two = json.loads((tmp_path / "card-attempt2.json").read_text())
+    assert one["status"] == "quit" and one["time_s"] == pytest.approx(1.2, abs=0.02)
+    assert two["reason"] == "max-time" and two["time_s"] == pytest.approx(3.0, abs=0.01)
+    replay = simulation_from_recording(tmp_path / "ride-attempt2.json")
     result = replay.run(max_time=3.0)
     assert (result.x, result.y) == (sim.result.x, sim.result.y)
     assert result.steps == sim.result.steps
+    from pure_courses.rider.record import load_recording
+
+    kept = load_recording(path)  # the first attempt, replayed to where it ended
+    assert math.dist((kept.result["x"], kept.result["y"]), first) < 0.01
+    rec = simulation_from_recording(kept).run(max_time=kept.stop_time_s)
+    assert (rec.x, rec.y) == (kept.result["x"], kept.result["y"])
 
 
 def test_injected_rider_keys_reach_the_rider_and_focus_loss_releases_them(make_sim, pygame_display):
     sim = make_sim("hallway-forward")
-    session = PracticeSession(sim)  # a (dummy-driver) window: the help shows
+    session = PracticeSession(sim, countdown_s=0.0)  # a (dummy-driver) window: the help shows
     session.open()
     assert session.hud().show_help
     pygame.event.post(_key(pygame.K_UP))
     session.tick()
     assert sim.policy.held == {"up"} and session.hud().held == ("up",)
     assert not session.hud().show_help, "the first riding key closes the help"
+    assert sim.t == 0.0 and session.waiting, "that key closed the help; the next one starts"
+    pygame.event.post(_key(pygame.K_UP, down=False))
+    pygame.event.post(_key(pygame.K_UP))
+    session.tick()
     while sim.t < 1.5:
         session.tick()
     assert sim.loop.x_f[2] > math.radians(5.0), "the rider leans forward"
@@ -264,3 +295,55 @@ def test_injected_rider_keys_reach_the_rider_and_focus_loss_releases_them(make_s
     session.tick()
     assert sim.policy.held == set()
     session.close()
+
+
+def test_the_clock_waits_for_the_count_the_help_and_the_first_key(make_sim, pygame_display):
+    sim = make_sim("hallway-forward")
+    session = PracticeSession(sim)  # a window: help, then 3-2-1, then the first riding key
+    session.open()
+    for _ in range(300):  # 5 s with the help up: neither the count nor the clock runs
+        session.tick(1 / 60)
+    assert sim.t == 0.0 and session.hud().countdown == "3"
+    pygame.event.post(_key(pygame.K_h))
+    session.tick(0.0)
+    seen = []
+    for _ in range(200):
+        session.tick(1 / 60)
+        seen.append(session.hud().countdown)
+    assert seen.index("2") < seen.index("1") < seen.index(next(c for c in seen if "GO" in c))
+    assert sim.t == 0.0, "the clock waits for a riding key after the count"
+    pygame.event.post(_key(pygame.K_w))
+    session.tick(1 / 60)
+    assert sim.t > 0.0 and session.hud().countdown == ""
+    t = sim.t
+    pygame.event.post(_key(pygame.K_h))  # the help overlay pauses the ride
+    for _ in range(30):
+        session.tick(1 / 60)
+    assert sim.t == t
+    session.close()
+
+
+def test_ctrl_c_ends_the_attempt_writes_it_and_raises(make_sim, pygame_display, tmp_path):
+    sim = make_sim("hallway-forward", [{"t": 0.5, "down": "w"}])
+    session = PracticeSession(sim, headless=True, json_out=tmp_path / "card.json")
+    session.open()
+    real_tick = session.tick
+
+    def tick(wall_dt=None):
+        real_tick(wall_dt)
+        if sim.t > 1.0:
+            raise KeyboardInterrupt
+
+    session.tick = tick
+    with pytest.raises(KeyboardInterrupt):
+        session.run()
+    card = json.loads((tmp_path / "card.json").read_text())
+    assert card["status"] == "quit" and card["time_s"] == pytest.approx(sim.t)
+
+
+def test_attempt_paths():
+    from pure_courses.view.practice import attempt_path
+
+    assert str(attempt_path("a/card.json", 1)) == "a/card.json"
+    assert str(attempt_path("a/card.json", 2)) == "a/card-attempt2.json"
+    assert str(attempt_path("ride.json.gz", 3)) == "ride-attempt3.json.gz"
