@@ -55,6 +55,7 @@ __all__ = [
     "Recording",
     "config_from_dict",
     "load_recording",
+    "replay_score_keeper",
     "save_recording",
     "simulation_from_recording",
 ]
@@ -258,6 +259,7 @@ class Recorder:
         self.result: dict[str, Any] | None = None
         self.sensitivity_changes: list[tuple[int, dict[str, float]]] = []
         self._last_sens: dict[str, float] = {}
+        self.end_reason: str | None = None  # a front end's name for a requested end (max-time)
 
     def attach(self, sim: Simulation) -> None:
         """Observe ``sim`` and take its setup now (for front ends that step it themselves)."""
@@ -329,6 +331,9 @@ class Recorder:
             "x": result.x,
             "y": result.y,
         }
+        if self.end_reason is not None and result.reason == "request":
+            self.result["end_reason"] = self.end_reason  # scored the same way on replay
+        self.end_reason = None
         if self.path is not None:
             self.save(self.path)
 
@@ -532,6 +537,33 @@ class _SensitivityScript:
         while self._next < len(self.changes) and self.changes[self._next][0] <= sim.step_index:
             sim.loop.set_sensitivities(**self.changes[self._next][1])
             self._next += 1
+
+
+class _FinalSensitivities:
+    """Names the sensitivities a replayed run ended with (and the live changes) on its card."""
+
+    def __init__(self, keeper: Any, changes: tuple[tuple[int, dict[str, float]], ...]):
+        self.keeper, self.changes = keeper, changes
+
+    def on_end(self, sim: Simulation, result: RunResult) -> None:
+        self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
+        if self.changes:
+            self.keeper.run_info["sensitivity_changes"] = [
+                {"step": n, **values} for n, values in self.changes
+            ]
+
+
+def replay_score_keeper(sim: Simulation, recording: Recording, source: str = "") -> Any:
+    """A :class:`~pure_courses.scoring.ScoreKeeper` on the replayed ``sim`` that scores it as
+    the recorded run was scored: the same end reason (``max-time`` stays a timeout) and the
+    sensitivities it ended with. Attach it before ``sim.run(max_time=recording.stop_time_s)``."""
+    from pure_courses.scoring import ScoreKeeper
+
+    keeper = ScoreKeeper.for_simulation(sim, {"replay_of": source or recording.source_path})
+    keeper.end_reason = (recording.result or {}).get("end_reason")
+    sim.add_observer(_FinalSensitivities(keeper, recording.sensitivity_changes))
+    sim.add_observer(keeper)
+    return keeper
 
 
 def simulation_from_recording(recording: Recording | str | Path) -> Simulation:

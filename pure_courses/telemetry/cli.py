@@ -179,13 +179,15 @@ def run_replay(args: argparse.Namespace) -> int:
 
 
 def _replay_recording(path: Path, args: argparse.Namespace) -> int:
-    from pure_courses.rider.record import load_recording, simulation_from_recording
-    from pure_courses.scoring import ScoreKeeper
+    from pure_courses.rider.record import (
+        load_recording,
+        replay_score_keeper,
+        simulation_from_recording,
+    )
 
     recording = load_recording(path)
     sim = simulation_from_recording(recording)
-    keeper = ScoreKeeper.for_simulation(sim, {"replay_of": str(path)})
-    sim.add_observer(keeper)
+    keeper = replay_score_keeper(sim, recording, str(path))  # scored as the recorded run was
     target = args.rerun
     if target is None and not (args.score or args.json):
         target = parse_target("spawn")

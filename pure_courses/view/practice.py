@@ -381,6 +381,8 @@ class PracticeSession:
         for _ in range(n):
             if check_limit and self.max_steps is not None and sim.step_index >= self.max_steps - 1:
                 self.keeper.end_reason = "max-time"
+                if self.recorder is not None:
+                    self.recorder.end_reason = "max-time"
                 sim.request_stop()
             sim.step()
             if sim.result is not None:

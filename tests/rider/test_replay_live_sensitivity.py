@@ -50,3 +50,49 @@ def test_live_changes_replay_bitwise(tmp_path):
     plain.add_observer(other)
     plain.run(max_time=recording.stop_time_s)
     assert np.abs(np.array(other.xy) - np.array(pos.xy)).max() > 1e-6
+
+
+def test_a_headless_practice_with_live_nu_changes_replays_bit_for_bit(tmp_path):
+    """+/- pressed during a headless practice ride: the replay has the same frames and card."""
+    import pygame
+
+    from pure_courses.rider.record import replay_score_keeper
+    from pure_courses.view.practice import PracticeSession
+
+    pygame.display.init()
+    pygame.event.clear()
+    course = load_course(courses_dir() / "hallway-forward.yaml")
+    script = [{"t": 0.3, "down": "w"}, {"t": 2.5, "up": "w"}, {"t": 2.6, "down": "a"}]
+    sim = Simulation(course, nominal_profile(), make_policy("keyboard", key_script=script), "hics1")
+    pos = Positions()
+    sim.add_observer(pos)
+    rec = Recorder(tmp_path / "ride.json")
+    sim.add_observer(rec)
+    session = PracticeSession(sim, headless=True, max_seconds=4.0, recorder=rec)
+    session.open()
+    plus = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_EQUALS, mod=0)
+    minus = pygame.event.Event(pygame.KEYDOWN, key=pygame.K_MINUS, mod=0)
+    nu0 = sim.loop.sensitivities()["nu"]
+    while session.running and not session.finished:
+        if 1.0 <= sim.t < 1.02 or 1.5 <= sim.t < 1.52:
+            pygame.event.post(plus)
+        if 3.0 <= sim.t < 3.02:
+            pygame.event.post(minus)
+        session.tick()
+    card = session.card
+    assert card.reason == "max-time" and card.status == "timeout"
+    assert card.run["sensitivities"]["nu"] != nu0
+
+    recording = load_recording(tmp_path / "ride.json")
+    assert len(recording.sensitivity_changes) >= 3
+    replay = simulation_from_recording(recording)
+    again = Positions()
+    replay.add_observer(again)
+    keeper = replay_score_keeper(replay, recording)
+    replay.run(max_time=recording.stop_time_s)
+    np.testing.assert_array_equal(np.array(again.xy), np.array(pos.xy))
+    got = keeper.card
+    for name in ("status", "reason", "score", "terms", "metrics", "time_s"):
+        assert getattr(got, name) == getattr(card, name), name
+    assert got.infractions == card.infractions
+    assert got.run["sensitivities"] == card.run["sensitivities"]
