@@ -11,6 +11,7 @@ from pathlib import Path
 
 from pure_courses.errors import PureCoursesError
 from pure_courses.telemetry.cli import add_rerun_argument  # declares options; no rerun import
+from pure_courses.view.options import add_video_options  # declares options; no pygame import
 
 __all__ = ["add_parser"]
 
@@ -21,6 +22,10 @@ examples:
   pure-courses run my.yaml --scheme hics1 --nu 0.4 --json out.json
   pure-courses run braking --rerun out.rrd              save the run for the Rerun viewer
   pure-courses run braking --record run.json            save the rider's inputs for `replay`
+  pure-courses run slalom --show --speed 2              watch it in a window, twice real time
+  pure-courses run slalom --video slalom.mp4            a video (or .gif), headless
+  pure-courses run slalom --snapshot t=end:slalom.png   the whole path, the card beside it
+  pure-courses run braking --json - | jq .score         the card as JSON on standard output
 
 Defaults: the scripted rider, the nominal profile, HACS3 with the profile's sensitivities.
 Sensitivities are in [0, 1] (nu_i in 1/s); the ones a scheme does not use are ignored.
@@ -89,7 +94,9 @@ def sensitivities_from(args: argparse.Namespace) -> dict[str, float]:
 
 def add_output_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``run`` and ``practice``: --json, --record, --rerun, --snapshot."""
-    p.add_argument("--json", metavar="OUT", help="write the score card as JSON at the end")
+    p.add_argument(
+        "--json", metavar="OUT", help="write the score card as JSON at the end (- : stdout)"
+    )
     p.add_argument(
         "--record", metavar="OUT", help="record the rider's inputs and the run setup for `replay`"
     )
@@ -120,6 +127,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--key-script", metavar="FILE", help="key script for --policy keyboard")
     add_output_options(p)
+    add_video_options(p, show=True)
     p.add_argument("--quiet", action="store_true", help="no score card on the terminal")
     p.set_defaults(func=_run)
 
@@ -207,13 +215,18 @@ def _run(args: argparse.Namespace) -> int:
         sim.add_observer(snapshot_observer(sim, args.snapshot))
     if sink is not None and hasattr(sink, "set_score_source"):
         sink.set_score_source(lambda: keeper.card.to_dict() if keeper.card else None)
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: keeper.card)
     sim.run()
     card = keeper.card
-    if args.json:
+    if args.json == "-":  # the card as JSON on stdout; the readable one goes to stderr
+        sys.stdout.write(json.dumps(card.to_dict(), indent=2) + "\n")
+    elif args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
         Path(args.json).write_text(json.dumps(card.to_dict(), indent=2) + "\n")
     if not args.quiet:
-        print_card(card, Console())
+        print_card(card, Console(stderr=args.json == "-"))
     return 0
 
 

@@ -157,6 +157,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--score", action="store_true", help="print the score card of the replayed run as JSON"
     )
     p.add_argument("--json", metavar="OUT", default=None, help="write that score card to OUT")
+    from pure_courses.view.options import add_video_options  # declares options; no pygame
+
+    add_video_options(p)
     p.set_defaults(func=run_replay)
     return p
 
@@ -167,10 +170,10 @@ def run_replay(args: argparse.Namespace) -> int:
     if not path.is_file():
         raise PureCoursesError(f"{path}: no such file")
     if is_rrd(path):
-        if args.rerun is not None or args.score or args.json:
+        if args.rerun is not None or args.score or args.json or args.video:
             raise PureCoursesError(
-                f"{path}: a Rerun recording opens in the viewer; --rerun, --score and --json "
-                "apply to recorded-input files"
+                f"{path}: a Rerun recording opens in the viewer; --rerun, --score, --json and "
+                "--video apply to recorded-input files"
             )
         from pure_courses.telemetry.viewer import open_in_viewer
 
@@ -189,8 +192,11 @@ def _replay_recording(path: Path, args: argparse.Namespace) -> int:
     sim = simulation_from_recording(recording)
     keeper = replay_score_keeper(sim, recording, str(path))  # scored as the recorded run was
     target = args.rerun
-    if target is None and not (args.score or args.json):
+    if target is None and not (args.score or args.json or args.video):
         target = parse_target("spawn")
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: keeper.card)
     if target is not None:
         from pure_courses.telemetry.rerun import attach_rerun
 

@@ -45,9 +45,10 @@ def _num(value: float | None, fmt: str) -> str:
     return format(value, fmt)
 
 
-def card_lines(card: Any) -> list[str]:
+def card_lines(card: Any, listed: int = _MAX_LISTED) -> list[str]:
     """The score card in short lines: time, score with its terms, the main metrics, braking (on
-    courses with an indicator), infractions and the run's scheme and sensitivities."""
+    courses with an indicator), infractions (the first ``listed``, numbered) and the run's scheme
+    and sensitivities."""
     m = card.metrics
     status = getattr(card, "status", "") or ("completed" if card.completed else card.reason)
     verdict = "completed" if status == "completed" else f"status {status} ({card.reason})"
@@ -75,12 +76,14 @@ def card_lines(card: Any) -> list[str]:
     if card.infractions:
         counts = {k: v for k, v in card.counts().items() if v}
         lines.append("infractions: " + ", ".join(f"{v} {k}" for k, v in counts.items()))
-        for inf in card.infractions[:_MAX_LISTED]:
+        for k, inf in enumerate(card.infractions[:listed], start=1):
             what = f"{inf.kind} {inf.detail}" if inf.kind == "missed_checkpoint" else inf.kind
             impact = f"  {inf.value:.2f} m/s" if inf.kind == "wall_contact" else ""
-            lines.append(f"   {inf.t:6.2f} s  {what:<18} at ({inf.x:.2f}, {inf.y:.2f}) m{impact}")
-        if len(card.infractions) > _MAX_LISTED:
-            lines.append(f"   … and {len(card.infractions) - _MAX_LISTED} more")
+            lines.append(
+                f"{k:>3}. {inf.t:6.2f} s  {what:<18} at ({inf.x:.2f}, {inf.y:.2f}) m{impact}"
+            )
+        if len(card.infractions) > listed:
+            lines.append(f"   … and {len(card.infractions) - listed} more")
     else:
         lines.append("no infractions")
     run = card.run

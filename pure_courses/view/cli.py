@@ -28,6 +28,7 @@ examples:
   pure-courses practice braking --rider mwcu-novice --scheme hacs1 --nu-p 0.4
   pure-courses practice hallway-forward --headless --key-script keys.yaml --max-seconds 10
   pure-courses practice projected-sweep --snapshot t=3:start.png --snapshot t=end:end.png
+  pure-courses practice slalom --headless --key-script keys.yaml --video ride.gif
 
 A key script lists timed key downs/ups in simulated seconds:
   [{t: 0.5, down: w}, {t: 3.0, up: w}, {t: 3.5, down: s}, {t: 5.0, up: s}]
@@ -62,6 +63,7 @@ def _positive_seconds(text: str) -> float:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``practice COURSE ...`` to the ``pure-courses`` subcommands."""
     from pure_courses.cli_runs import add_output_options, add_rider_options
+    from pure_courses.view.options import add_video_options
 
     p = sub.add_parser(
         "practice",
@@ -88,8 +90,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--size", type=parse_size, default=(1280, 720), metavar="WxH", help="window size"
     )
-    p.add_argument("--fps", type=float, default=60.0, help="window frames per second (default 60)")
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=None,
+        help="window frames per second (default 60) and --video frames per second (default 30)",
+    )
     add_output_options(p)
+    add_video_options(p, fps=False)
     p.set_defaults(func=run_practice)
 
 
@@ -107,8 +115,10 @@ def run_practice(args: argparse.Namespace) -> int:
         raise PureCoursesError("--headless needs --key-script FILE (nobody is at the keyboard)")
     if args.key_script and not Path(args.key_script).is_file():
         raise PureCoursesError(f"--key-script: no such file: {args.key_script}")
-    if not 1.0 <= args.fps <= 240.0:
-        raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {args.fps:g}")
+    window_fps = 60.0 if args.fps is None else args.fps
+    if not 1.0 <= window_fps <= 240.0:
+        raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {window_fps:g}")
+    args.video_fps = 30.0 if args.fps is None else args.fps
     snapshots = [parse_snapshot_spec(s) for s in args.snapshot]
     course = resolve_course(args.course)
     profile = load_profile(args.rider)
@@ -120,7 +130,7 @@ def run_practice(args: argparse.Namespace) -> int:
         sim,
         headless=args.headless,
         max_seconds=args.max_seconds,
-        fps=args.fps,
+        fps=window_fps,
         size=args.size,
         snapshots=snapshots,
         json_out=args.json,
@@ -141,5 +151,8 @@ def run_practice(args: argparse.Namespace) -> int:
             name=f"practice · {course.name} · {profile.name}",
             score_card=lambda: session.keeper.card,  # scored before the sink closes
         )
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: session.keeper.card)
     session.run()
     return 0

@@ -399,7 +399,11 @@ class PracticeSession:
         self.card = self.keeper.card
         self.cards.append(self.card)
         self._print_card()
-        if self.json_out is not None:
+        if self.json_out is not None and str(self.json_out) == "-":
+            import sys
+
+            sys.stdout.write(json.dumps(self.card.to_dict(), indent=2) + "\n")
+        elif self.json_out is not None:
             path = attempt_path(self.json_out, self.attempt)
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(self.card.to_dict(), indent=2) + "\n")
@@ -407,7 +411,12 @@ class PracticeSession:
     def _print_card(self) -> None:
         from pure_courses.report import print_card
 
-        print_card(self.card, self.console)
+        console = self.console
+        if console is None and self.json_out is not None and str(self.json_out) == "-":
+            from rich.console import Console
+
+            console = Console(stderr=True)  # stdout carries the JSON
+        print_card(self.card, console)
 
     def draw(self, surface: pygame.Surface | None = None) -> pygame.Surface:
         """Paint the current frame, HUD and overlays onto ``surface`` (default: the window)."""
@@ -425,7 +434,19 @@ class PracticeSession:
             ready += [r for r in self.snapshots if r.at_end]
             self.snapshots = [r for r in self.snapshots if not r.at_end]
         for request in ready:
+            self._snapshot(request)
+
+    def _snapshot(self, request: SnapshotRequest) -> None:
+        """A moment as the window shows it; the end as the whole trajectory with the card
+        beside the map."""
+        if self.card is None:
             self.renderer.snapshot(request.path, None, self.hud())
+            return
+        from pure_courses.view.snapshot import END_LISTED
+
+        lines = card_lines(self.card, listed=END_LISTED)
+        shown = self.card.infractions[:END_LISTED]
+        self.renderer.end_snapshot(request.path, card_title(self.card), lines, shown)
 
     def run(self) -> ScoreCard | None:
         """Ride until quit (window) or until the run ends (headless); returns the last card."""
@@ -440,7 +461,7 @@ class PracticeSession:
                     self.running = False
             if self.card is not None:  # times the run never reached: the end screen
                 for request in self.snapshots:
-                    self.renderer.snapshot(request.path, None, self.hud())
+                    self._snapshot(request)
                 self.snapshots.clear()
         except KeyboardInterrupt:  # Ctrl+C: end, score and write the attempt, then exit 130
             self.end_attempt()

@@ -18,6 +18,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -226,6 +227,7 @@ class Renderer:
     def reset(self) -> None:
         """Forget the trail, the infractions and the last frame (restart)."""
         self.trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_POINTS)
+        self.path: list[tuple[float, float]] = []  # the whole trajectory (end images)
         self.infractions = dict.fromkeys(INFRACTION_KINDS.values(), 0)
         self.gates: set[int] = set()
         self.last_frame: Frame | None = None
@@ -238,6 +240,7 @@ class Renderer:
         """Observer hook: keep the trail, the infractions so far and the frame to draw."""
         if not self.trail or math.dist(self.trail[-1], (frame.x, frame.y)) >= TRAIL_STEP_M:
             self.trail.append((float(frame.x), float(frame.y)))
+            self.path.append(self.trail[-1])
         for event in frame.events:
             label = INFRACTION_KINDS.get(event.kind)
             if label is not None:
@@ -282,6 +285,60 @@ class Renderer:
         self.draw(surface, frame, hud)
         return save_png(surface, path)
 
+    def end_image(
+        self, title: str, lines: Iterable[str], infractions: Iterable[Any] = ()
+    ) -> pygame.Surface:
+        """The end of a run as one picture: the whole arena with the whole trajectory and the
+        places of the infractions (numbered as on the card), and the score card beside the map,
+        not over it."""
+        fonts = self.fonts
+        title_img = fonts.large.render(title, True, ACCENT)
+        line_imgs = [fonts.normal.render(line, True, TEXT) for line in lines]
+        card_w = 48 + max([title_img.get_width(), *(i.get_width() for i in line_imgs)])
+        map_w, height = self.map_rect.width, self.size[1]
+        height = max(height, 110 + 24 * len(line_imgs))
+        surface = pygame.Surface((map_w + card_w, height))
+        surface.fill(OUTSIDE)
+        saved = self.camera, self.map_rect, self.trail
+        try:
+            self.map_rect = pygame.Rect(0, 0, map_w, height)
+            self.camera = Camera(
+                self.course.arena.min, self.course.arena.max, tuple(self.map_rect), 0.0
+            )  # the whole arena, however large
+            self.trail = self.path
+            surface.set_clip(self.map_rect)
+            frame = self.last_frame
+            self._draw_course(surface, frame)
+            if frame is not None:
+                self._draw_lights(surface, frame)
+                self._draw_trail(surface)
+                self._draw_device(surface, frame)
+            for k, inf in enumerate(infractions, start=1):
+                u, v = self.camera.to_screen(inf.x, inf.y)
+                pygame.draw.line(surface, WARN, (u - 6, v - 6), (u + 6, v + 6), 3)
+                pygame.draw.line(surface, WARN, (u - 6, v + 6), (u + 6, v - 6), 3)
+                label = fonts.small.render(str(k), True, WARN)
+                surface.blit(label, (u + 8, v - 18))
+            self._draw_scale_bar(surface)
+            surface.set_clip(None)
+        finally:
+            self.camera, self.map_rect, self.trail = saved
+        card = pygame.Rect(map_w, 0, card_w, height)
+        surface.fill(PANEL, card)
+        pygame.draw.line(surface, DIM, card.topleft, card.bottomleft, 1)
+        surface.blit(title_img, (card.left + 24, 16))
+        y = 60
+        for img in line_imgs:
+            surface.blit(img, (card.left + 24, y))
+            y += 24
+        return surface
+
+    def end_snapshot(
+        self, path: str | Path, title: str, lines: Iterable[str], infractions: Iterable[Any] = ()
+    ) -> Path:
+        """Save :meth:`end_image` as PNG."""
+        return save_png(self.end_image(title, lines, infractions), path)
+
     # ------------------------------------------------------------------ the map
     def _pts(self, points) -> list[tuple[int, int]]:
         to = self.camera.to_screen
@@ -305,8 +362,8 @@ class Renderer:
             pa, pb = self._pts((a, b))
             _dashed(surface, colour, (pa, pb), max(2, cam.px(0.03)), dash_px=10)
             number = self.fonts.small.render(str(i + 1), True, colour)  # gates count from 1
-            end = pb if pb[0] >= pa[0] else pa
-            surface.blit(number, number.get_rect(midleft=(end[0] + 6, end[1])))
+            mid = ((pa[0] + pb[0]) // 2, (pa[1] + pb[1]) // 2)
+            surface.blit(number, number.get_rect(midbottom=(mid[0], mid[1] - 4)))
         goal = course.goal
         gc, gr = cam.to_screen(*goal.center), cam.px(goal.radius)
         _alpha_circle(surface, GOAL, gc, gr, 60)

@@ -22,6 +22,9 @@ __all__ = ["SnapshotObserver", "SnapshotRequest", "due", "parse_snapshot_spec"]
 _EPS_S = 1e-9
 
 
+END_LISTED = 20  # infractions listed (and numbered on the map) in an end image
+
+
 @dataclass(frozen=True)
 class SnapshotRequest:
     """Save the frame at simulated time ``t`` [s] (``math.inf``: the end screen) to ``path``."""
@@ -141,7 +144,12 @@ class SnapshotObserver:
         from pure_courses.view.card import card_lines, card_title
         from pure_courses.view.render import HudState
 
+        if card is not None:  # the end: the whole trajectory, the card beside the map
+            lines = card_lines(card, listed=END_LISTED)
+            shown = card.infractions[:END_LISTED]
+            self.saved.append(
+                self.renderer.end_snapshot(request.path, card_title(card), lines, shown)
+            )
+            return
         hud = HudState.from_sim(self._sim)
-        if card is not None:
-            hud.card_title, hud.card_lines = card_title(card), tuple(card_lines(card))
         self.saved.append(self.renderer.snapshot(request.path, hud=hud))
