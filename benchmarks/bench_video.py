@@ -22,10 +22,10 @@ from pathlib import Path
 
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
-from _util import hot_path  # noqa: E402
+from _util import hot_path
 
-from pure_courses.rider import load_profile  # noqa: E402
-from pure_courses.runner import build_simulation, resolve_course  # noqa: E402
+from pure_courses.rider import load_profile
+from pure_courses.runner import build_simulation, resolve_course
 
 
 def one_run(seconds: float, video: Path | None, fps: float) -> tuple[float, int]:

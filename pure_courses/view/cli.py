@@ -94,7 +94,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         "--fps",
         type=float,
         default=None,
-        help="window frames per second (default 60) and --video frames per second (default 30)",
+        help="window frames per second (default 60) and --video frames per second "
+        "(default 30 for .mp4, 15 for .gif)",
     )
     add_output_options(p)
     add_video_options(p, fps=False)
@@ -118,7 +119,7 @@ def run_practice(args: argparse.Namespace) -> int:
     window_fps = 60.0 if args.fps is None else args.fps
     if not 1.0 <= window_fps <= 240.0:
         raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {window_fps:g}")
-    args.video_fps = 30.0 if args.fps is None else args.fps
+    args.video_fps = args.fps  # None: the video's default (30 for .mp4, 15 for .gif)
     snapshots = [parse_snapshot_spec(s) for s in args.snapshot]
     course = resolve_course(args.course)
     profile = load_profile(args.rider)

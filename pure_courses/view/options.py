@@ -42,7 +42,10 @@ def add_video_options(p: argparse.ArgumentParser, fps: bool = True, show: bool =
     )
     if fps:
         p.add_argument(
-            "--fps", type=_fps, default=None, help="video frames per second (default 30)"
+            "--fps",
+            type=_fps,
+            default=None,
+            help="video frames per second (default 30 for .mp4, 15 for .gif)",
         )
     if show:
         p.add_argument(
@@ -65,8 +68,9 @@ def attach_watchers(sim: Any, args: argparse.Namespace, card: Any = None) -> lis
     from pure_courses.view.video import VideoObserver, check_video_path
 
     added: list[Any] = []
-    fps = getattr(args, "video_fps", None) or getattr(args, "fps", None) or 30.0
     if getattr(args, "video", None):
+        gif = str(args.video).lower().endswith(".gif")
+        fps = getattr(args, "video_fps", None) or getattr(args, "fps", None) or (15 if gif else 30)
         path = check_video_path(args.video, fps)
         added.append(VideoObserver(path, fps, card=card))
     if getattr(args, "show", False):
