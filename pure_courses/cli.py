@@ -96,13 +96,25 @@ def _run_list(args: argparse.Namespace) -> int:
         print(f"  {course.name:<20} {course.description}")
     riders = sorted(rider_models_dir().glob("*.yaml")) if rider_models_dir().is_dir() else []
     print(f"Rider profiles ({rider_models_dir()}):")
+    from pure_courses.rider import load_profile
+
     for path in riders:
-        print(f"  {path.stem}")
+        try:
+            profile = load_profile(path)
+        except PureCoursesError as err:
+            print(_one_line(str(err)), file=sys.stderr)
+            status = EXIT_USER_ERROR
+            continue
+        print(f"  {path.stem:<20} {_one_line(profile.description)}")
     if not riders:
         print("  (none)")
-    print("Control schemes:")
+    print("Control schemes (sensitivities they take):")
+    from pure_courses.control.schemes import SCHEMES
+
     for name in scheme_names():
-        print(f"  {name}")
+        doc = (SCHEMES[name].__doc__ or "").strip().splitlines()[0].replace("``", "")
+        takes = ", ".join(getattr(SCHEMES[name], "uses", ())) or "none"
+        print(f"  {name:<20} {doc} [{takes}]")
     return status
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 
 from rich.console import Console, Group
+from rich.markup import escape
 from rich.panel import Panel
 from rich.table import Table
 
@@ -35,12 +36,17 @@ def card_renderable(card: ScoreCard) -> Panel:
     title = f"{run.get('course', '?')} · {run.get('rider', '?')} · {run.get('scheme', '?')}"
     sens = run.get("sensitivities") or {}
     sens_txt = ", ".join(f"{k}={v:g}" for k, v in sens.items())
-    verdict = "[green]completed[/]" if card.completed else f"[red]not completed ({card.reason})[/]"
+    status = card.status
+    verdict = f"[red]{status}[/]" + ("" if card.reason == status else f" ({card.reason})")
+    if status == "completed":
+        verdict = "[green]completed[/]"
     head = (
         f"{verdict} in {card.time_s:.2f} s   score [bold]{card.score:.1f}[/] / 100"
         f"   seed {run.get('seed', '?')}   {sens_txt}"
     )
-    terms = Table(title="score = 100 × route_completion × Π (1 − penalty)", show_header=True)
+    terms = Table(
+        title="score = 100 × route_completion × Π (1 − penalty) × failure_factor", show_header=True
+    )
     terms.add_column("term")
     terms.add_column("factor", justify="right")
     for name, factor in card.terms.items():
@@ -54,10 +60,12 @@ def card_renderable(card: ScoreCard) -> Panel:
     parts: list = [head, terms, metrics]
     if card.infractions:
         inf = Table(title="infractions", show_header=True)
-        for col in ("kind", "t [s]", "x [m]", "y [m]", "detail"):
-            inf.add_column(col)
+        for col in ("kind", "t [s]", "x [m]", "y [m]", "impact [m/s]", "detail"):
+            just = "left" if col in ("kind", "detail") else "right"
+            inf.add_column(escape(col), justify=just)  # "[s]" is not rich markup
         for i in card.infractions:
-            inf.add_row(i.kind, f"{i.t:.2f}", f"{i.x:.2f}", f"{i.y:.2f}", i.detail)
+            impact = f"{i.value:.2f}" if i.kind == "wall_contact" else "—"
+            inf.add_row(i.kind, f"{i.t:.2f}", f"{i.x:.2f}", f"{i.y:.2f}", impact, i.detail)
         parts.append(inf)
     else:
         parts.append("no infractions")
@@ -197,7 +205,8 @@ def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
     header, cells = summary_cells(rows)
     table = Table(title=title)
     for col in header:
-        table.add_column(col, justify="left" if col in ("course", "rider", "scheme") else "right")
+        just = "left" if col in ("course", "rider", "scheme") else "right"
+        table.add_column(escape(col), justify=just)  # "[s]" is not rich markup
     for row in cells:
         table.add_row(*row)
     return table

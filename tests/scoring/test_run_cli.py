@@ -52,8 +52,17 @@ def test_run_json_on_the_braking_course(tmp_path):
 def test_forced_wall_contact_is_an_infraction_with_its_place(tmp_path):
     (tmp_path / "wall.yaml").write_text(WALL_COURSE)
     (tmp_path / "lean.yaml").write_text(LEAN)
-    run_cli("wall.yaml", "--policy", "lean.yaml", "--json", "card.json", "--quiet", cwd=tmp_path)
-    card = json.loads((tmp_path / "card.json").read_text())
+    proc = run_cli("wall.yaml", "--policy", "lean.yaml", "--json", "-", cwd=tmp_path)
+    card = json.loads(proc.stdout)  # --json -: the card on stdout, the readable one on stderr
+    # The readable card's infraction table has units and the impact speed.
+    header = next(line for line in proc.stderr.splitlines() if "kind" in line)
+    for col in ("t [s]", "x [m]", "y [m]", "impact [m/s]"):
+        assert col in header
+    row = next(
+        line for line in proc.stderr.splitlines() if "wall_contact │ " in line and "[1]" in line
+    )
+    wall = next(i for i in card["infractions"] if i["kind"] == "wall_contact")
+    assert f"{wall['value']:.2f}" in row and wall["value"] > 0.3
     walls = [i for i in card["infractions"] if i["kind"] == "wall_contact"]
     assert walls, card["infractions"]
     first = walls[0]
