@@ -12,7 +12,7 @@ def test_list_describes_courses_riders_and_schemes(capsys):
         if not line.startswith("  "):
             section = line.split()[0]
             continue
-        name, _, description = line.strip().partition(" ")
+        _name, _, description = line.strip().partition(" ")
         assert len(description.strip()) > 15, line  # every entry says what it is
         seen[section] += 1
     assert seen["Courses"] >= 10 and seen["Rider"] >= 5 and seen["Control"] == 6
