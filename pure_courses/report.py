@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 from rich.console import Console, Group
 from rich.markup import escape
@@ -258,8 +259,13 @@ def plot_scores(rows: list[dict], path) -> str:
     swept = swept_keys(rows)
     lines = sorted({(r["course"], r["rider"], r["scheme"]) for r in ok})
     n = max(1, len(swept))
-    fig, axes = plt.subplots(1, n, figsize=(5.5 * n + 2.5, 4.6), dpi=110, squeeze=False)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    legend_rows = math.ceil((len(lines) + len(FAILED)) / 2)
+    legend_in = 0.2 + 0.17 * legend_rows  # [in] of figure height under the panels
+    fig, axes = plt.subplots(
+        1, n, figsize=(max(8.0, 6.0 * n), 4.4 + legend_in), dpi=110, squeeze=False
+    )
+    cmap = plt.get_cmap("tab20" if len(lines) > 10 else "tab10")
+    colours = [cmap(k % cmap.N) for k in range(max(1, len(lines)))]
     used_status: set[str] = set()
     for ax, name in zip(axes[0], swept or [None], strict=True):
         if name is None:
@@ -297,7 +303,12 @@ def plot_scores(rows: list[dict], path) -> str:
                         ax.scatter([v + dodge], [score], marker=_MARKERS.get(status, "o"), s=46,
                                    facecolors="none" if status == "quit" else colour,
                                    edgecolors=colour, zorder=3)  # fmt: skip
-                if not pts:
+                if not pts:  # a scheme without this key: its mean as a dashed reference
+                    own = [_num(r["score"]) or 0.0 for r in ok
+                           if (r["course"], r["rider"], r["scheme"]) == line]  # fmt: skip
+                    if own:
+                        ax.axhline(_mean_sd(own)[0], color=colour, ls="--", lw=1.2,
+                                   label=" · ".join(line) + f" (no {name}: mean)")  # fmt: skip
                     continue
                 xs = sorted(pts)
                 stats = [_mean_sd(pts[x]) for x in xs]
@@ -320,8 +331,8 @@ def plot_scores(rows: list[dict], path) -> str:
             handles.append(plt.Line2D([], [], ls="", marker=_MARKERS[status], color="0.3"))
             labels.append(f"one run, status {status}")
     if handles:
-        fig.legend(handles, labels, loc="center right", fontsize=7, frameon=False)
-        fig.tight_layout(rect=(0, 0, 1 - 2.4 / (5.5 * n + 2.5), 1))
+        fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=7, frameon=False)
+        fig.tight_layout(rect=(0, legend_in / fig.get_figheight(), 1, 1))
     else:
         fig.tight_layout()
     fig.savefig(path)

@@ -1,7 +1,8 @@
-# Two riders, two schemes, one sensitivity sweep per scheme, two seeds (docs/batch-example).
-courses: [courses/braking.yaml, courses/slalom.yaml]
-riders: [rider_models/nominal.yaml, rider_models/mwcu-novice.yaml]
+# docs/batch-example: two riders, two schemes, one sweep (nu_p of HACS1), three seeds.
+#   pure-courses batch docs/batch-example/spec.yaml --out docs/batch-example/results
+courses: [../../courses/braking.yaml, ../../courses/slalom.yaml, ../../courses/turn-left-0.9.yaml]
+riders: [nominal, mwcu-novice]
 schemes:
-  hacs1: {nu_p: [0.0, 0.3, 0.6, 0.9]}
-  hics1: {nu: [0.0, 0.3, 0.6, 0.9]}
-seeds: 2
+  hacs1: {nu_p: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]}
+  hics1: {}
+seeds: 3

@@ -153,6 +153,39 @@ def _yes_no(value: bool | None) -> str:
     return "n/a" if value is None else ("yes" if value else "no")
 
 
+def _normalisation_lines(study: StudyResult, comp: dict) -> list[str]:
+    """How our J is normalised, and how far from the published values it lands (in numbers)."""
+    prof = study.profile
+    factors = []
+    for scheme in study.schemes:
+        c = comp["J"][scheme]
+        best = study.best(scheme)
+        if best is None or not math.isfinite(c["ours"]) or not c["published"]:
+            continue
+        per_s = c["ours"] / best.braking_time_s if best.braking_time_s else math.nan
+        factors.append(
+            f"{SCHEME_LABELS.get(scheme, scheme)} {c['ours'] / c['published']:.1f}× "
+            f"(J per second of braking {per_s:.3f})"
+        )
+    return [
+        "",
+        "## How J is normalised here, and why it differs from the published J",
+        "",
+        "- Each term of J is a squared state or input over the square of the rider's own bound "
+        f"(ζ over ζ_ROM = {math.degrees(prof.lean_rom_rad):.1f}°, ζ̇ over ζ̇_max, φ − φ_0 over "
+        "φ_max = braking lane / r, τ_R over τ_R,max), so a term is 1 while it sits at its bound; "
+        "J integrates their sum over the braking (raw J, not divided by the braking time), so it "
+        "is in seconds of 'time at the bounds'.",
+        "- The published study does not state its normalisation (SPEC §14). Scaling by other "
+        "bounds (its rider's, or ranges rather than squares), another φ_max, or a per-second "
+        "J changes J by such factors, which is why ours is larger: ours / published = "
+        + ("; ".join(factors) if factors else "n/a")
+        + ".",
+        "- So compare J (and every metric) as the ratio to HICS-1's best, next to the published "
+        "ratio, as the table does: the orderings and ratios are what the study can check.",
+    ]
+
+
 def table_markdown(study: StudyResult) -> str:
     """The best condition per scheme in the layout of the published table, with the published
     values and both ratios to HICS-1's best, the trends, feasibility and the formulation."""
@@ -190,6 +223,7 @@ def table_markdown(study: StudyResult) -> str:
             if s != "hics1":
                 row += [_fmt(c["ratio"], "{:.2f}"), _fmt(c["published_ratio"], "{:.2f}")]
         lines.append("| " + " | ".join(row) + " |")
+    lines += _normalisation_lines(study, comp)
     tr = trends(study)
     lines += [
         "",

@@ -74,6 +74,10 @@ def test_hics2_is_reported_not_asserted(full_study):
     table = table_markdown(full_study)
     assert "HICS-2: infeasible at high ν" in table
     assert "HICS-2: J dips then rises" in table
+    # The table says how its J is normalised and by how much it differs from the published J.
+    assert "How J is normalised here" in table and "raw J, not divided" in table
+    ratio = full_study.best("hics1").J / 0.064
+    assert f"HICS-1 {ratio:.1f}×" in table
 
 
 def test_comparison_ratios(full_study):
