@@ -51,7 +51,9 @@ def card_lines(card: Any, listed: int = _MAX_LISTED) -> list[str]:
     and sensitivities."""
     m = card.metrics
     status = getattr(card, "status", "") or ("completed" if card.completed else card.reason)
-    verdict = "completed" if status == "completed" else f"status {status} ({card.reason})"
+    verdict = f"status {status}" + ("" if card.reason == status else f" ({card.reason})")
+    if status == "completed":
+        verdict = "completed"
     terms = [f"{_TERM_LABELS.get(k, k)} {v:.2f}" for k, v in card.terms.items()]
     lines = [
         f"{verdict} in {card.time_s:.2f} s",
