@@ -202,9 +202,10 @@ def test_the_end_screen_is_saved(make_sim, helpers, pygame_display, tmp_path):
     shots = [parse_snapshot_spec(f"t={t}:{tmp_path / name}") for t, name in
              ((0.5, "a.png"), ("end", "end.png"), (99, "never.png"))]  # fmt: skip
     session, _, _ = ride(sim, helpers, 2.0, snapshots=shots)
-    for name in ("a.png", "end.png", "never.png"):
-        image = pygame.image.load(tmp_path / name)
-        assert image.get_size() == (1280, 720)
+    assert pygame.image.load(tmp_path / "a.png").get_size() == (1280, 720)
+    for name in ("end.png", "never.png"):  # the end: the card beside the map, not over it
+        width, height = pygame.image.load(tmp_path / name).get_size()
+        assert width > 1280 and height == 720
     assert session.hud().card_lines is not None
     assert any("distance" in line for line in session.hud().card_lines)
 

@@ -109,7 +109,9 @@ def test_snapshot_observer_saves_the_requested_moments(tmp_path):
     sim.run(max_time=2.0)
     assert [p.name for p in obs.saved] == ["one.png", "end.png"]
     assert obs.keeper.card is not None
-    assert pygame.image.load(tmp_path / "end.png").get_size() == (1280, 720)
+    assert pygame.image.load(tmp_path / "one.png").get_size() == (1280, 720)
+    width, height = pygame.image.load(tmp_path / "end.png").get_size()
+    assert width > 1280 and height == 720  # the card beside the map
     sim2 = timeline_sim("hallway-forward", lean(5.0))
     sim2.add_observer(snapshot_observer(sim2, [f"t=0.5:{tmp_path / 'half.png'}"]))
     sim2.run(max_time=1.0)
