@@ -423,7 +423,10 @@ class PracticeSession:
         surface = surface or self.surface
         if surface is None:
             surface = self.surface = pygame.Surface(self.size)
-        self.renderer.draw(surface, None, self.hud())
+        frame = None
+        if self.renderer.last_frame is None:  # before the clock starts: PURE at the start
+            frame = self.sim._frame(0.0, 0.0, 0.0, ())
+        self.renderer.draw(surface, frame, self.hud())
         return surface
 
     def _snapshots(self) -> None:

@@ -101,7 +101,7 @@ HELP_LINES = (
     ("P", "pause"),
     ("R", "restart"),
     ("H", "show / hide this help"),
-    ("Esc", "end the attempt: score card (Esc or Q again: quit)"),
+    ("Esc", "end the attempt (again, or Q: quit)"),
 )
 
 
