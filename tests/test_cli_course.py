@@ -58,8 +58,9 @@ def test_list_shows_courses_riders_and_schemes(capsys: pytest.CaptureFixture[str
             if line.startswith("  ")
         ), course.name
     for rider in rider_models_dir().glob("*.yaml"):
-        assert f"  {rider.stem}\n" in out
-    schemes = out.split("Control schemes:\n", 1)[1].split()
+        assert f"\n  {rider.stem} " in out  # the name, then its description
+    tail = out.split("Control schemes (sensitivities they take):\n", 1)[1]
+    schemes = [line.split()[0] for line in tail.splitlines()]
     assert schemes == scheme_names()
     assert {"baseline", "hics1", "hics2", "hacs1", "hacs2", "hacs3"} <= set(schemes)
 

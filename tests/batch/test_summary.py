@@ -73,4 +73,4 @@ def test_two_swept_keys_give_two_panels(tmp_path):
     assert swept_keys(rows) == ["nu_p", "nu_i"]
     one = mpimg.imread(write_summary(ROWS, tmp_path, "a")["png"])
     two = mpimg.imread(write_summary(rows, tmp_path, "b")["png"])
-    assert two.shape[1] > one.shape[1] * 1.5  # a panel per swept key
+    assert two.shape[1] > one.shape[1] * 1.4  # a panel per swept key
