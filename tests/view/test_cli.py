@@ -169,3 +169,16 @@ def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     card = json.loads(out.read_text())
     assert card["status"] == "quit" and card["time_s"] > 0.5
     assert json.loads(rec.read_text())["result"]["reason"] == "request"
+
+
+def test_json_dash_writes_the_card_to_stdout(tmp_path, capsys):
+    script = write_script(tmp_path)
+    args = parser().parse_args(
+        ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+         "--max-seconds", "2", "--json", "-"]
+    )  # fmt: skip
+    assert args.func(args) == 0
+    captured = capsys.readouterr()
+    card = json.loads(captured.out)  # only the JSON on stdout
+    assert card["status"] == "timeout" and card["reason"] == "max-time"
+    assert not (tmp_path / "-").exists() and not __import__("pathlib").Path("-").exists()
