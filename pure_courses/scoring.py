@@ -353,8 +353,10 @@ class ScoreKeeper:
             self.stop_t, self.stop_xy = f.t, (f.x, f.y)
 
     def on_end(self, sim, result) -> None:
-        reason = self.end_reason or result.reason
-        self.card = self.finish("quit" if reason == "request" else reason, result.completed)
+        reason = result.reason
+        if reason == "request":  # a requested end: the front end's name for it, else quit
+            reason = self.end_reason or "quit"
+        self.card = self.finish(reason, result.completed)
 
     # ------------------------------------------------------------------ the card
     def route_credit(self) -> float:
