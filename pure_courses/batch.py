@@ -75,6 +75,7 @@ COLUMNS = (
     "status",
     "error",
     "completed",
+    "run_status",  # completed | fall | timeout | stopped | quit (status: the row's ok | error)
     "reason",
     "time_s",
     "score",
@@ -423,6 +424,7 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
     row.update(
         status="ok",
         completed=card.completed,
+        run_status=card.status,
         reason=card.reason,
         time_s=card.time_s,
         score=card.score,

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from pure_courses.errors import PureCoursesError
 from pure_courses.telemetry.cli import add_rerun_argument  # declares options; no rerun import
+from pure_courses.view.options import add_video_options  # declares options; no pygame import
 
 __all__ = ["add_parser"]
 
@@ -21,6 +22,10 @@ examples:
   pure-courses run my.yaml --scheme hics1 --nu 0.4 --json out.json
   pure-courses run braking --rerun out.rrd              save the run for the Rerun viewer
   pure-courses run braking --record run.json            save the rider's inputs for `replay`
+  pure-courses run slalom --show --speed 2              watch it in a window, twice real time
+  pure-courses run slalom --video slalom.mp4            a video (or .gif), headless
+  pure-courses run slalom --snapshot t=end:slalom.png   the whole path, the card beside it
+  pure-courses run braking --json - | jq .score         the card as JSON on standard output
 
 Defaults: the scripted rider, the nominal profile, HACS3 with the profile's sensitivities.
 Sensitivities are in [0, 1] (nu_i in 1/s); the ones a scheme does not use are ignored.
@@ -37,8 +42,8 @@ examples:
   pure-courses batch spec.yaml --dry-run                          how many runs; check only
 
 Results: DIR/results.csv (one row per run, appended as each finishes; its last column crc32
-lets --resume repair a row cut by a crash), DIR/results.parquet, DIR/summary.txt and
-DIR/scores.png. The spec format is in README.md ("Batch scoring").
+lets --resume repair a row cut by a crash), DIR/results.parquet, DIR/summary.txt,
+DIR/summary.md and DIR/scores.png. The spec format is in README.md ("Batch scoring").
 """
 
 
@@ -102,7 +107,9 @@ def sensitivities_from(args: argparse.Namespace) -> dict[str, float]:
 
 def add_output_options(p: argparse.ArgumentParser) -> None:
     """Options shared by ``run`` and ``practice``: --json, --record, --rerun, --snapshot."""
-    p.add_argument("--json", metavar="OUT", help="write the score card as JSON at the end")
+    p.add_argument(
+        "--json", metavar="OUT", help="write the score card as JSON at the end (- : stdout)"
+    )
     p.add_argument(
         "--record", metavar="OUT", help="record the rider's inputs and the run setup for `replay`"
     )
@@ -133,6 +140,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--key-script", metavar="FILE", help="key script for --policy keyboard")
     add_output_options(p)
+    add_video_options(p, show=True)
     p.add_argument("--quiet", action="store_true", help="no score card on the terminal")
     p.set_defaults(func=_run)
 
@@ -252,6 +260,9 @@ def _run(args: argparse.Namespace) -> int:
         from pure_courses.view.render import snapshot_observer
 
         sim.add_observer(snapshot_observer(sim, args.snapshot))
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: keeper.card)
     try:
         stopped_at = run_interruptibly(sim)
     except KeyboardInterrupt:  # a second Ctrl-C: nothing more is written
@@ -273,9 +284,11 @@ def _run(args: argparse.Namespace) -> int:
     card = keeper.card
     if sink is not None:
         sink.close(card)  # the card goes into the recording
-    if not args.quiet:
-        print_card(card, Console())
-    if args.json:
+    if not args.quiet:  # beside `--json -` the readable card goes to stderr
+        print_card(card, Console(stderr=args.json == "-"))
+    if args.json == "-":
+        sys.stdout.write(json.dumps(card.to_dict(), indent=2) + "\n")
+    elif args.json:
         write_text("--json", args.json, json.dumps(card.to_dict(), indent=2) + "\n")
     if stopped_at is not None:
         written = [o.option for o in run_outputs(args)]
@@ -554,22 +567,21 @@ def _write_summary(outcome, out: Path, console, cohort: bool = False) -> bool:
 
     from pure_courses.batch import _signals_deferred
     from pure_courses.outputs import printable
-    from pure_courses.report import plot_scores, summary_table
+    from pure_courses.report import write_summary
 
     with _signals_deferred() as late:
-        table = summary_table(outcome.rows, title=f"batch summary ({printable(out)})")
-        Console(file=sys.stdout, width=120).print(table)
+        title = f"batch summary ({printable(out)})"
         try:
-            with (out / "summary.txt").open("w") as fh:
-                Console(file=fh, width=120).print(table)
+            png = write_summary(outcome.rows, out, title, Console(file=sys.stdout, width=160))[
+                "png"
+            ]
             if cohort:
                 from pure_courses.cohort import group_table
 
                 groups = group_table(outcome.rows)
-                Console(file=sys.stdout, width=120).print(groups)
+                Console(file=sys.stdout, width=160).print(groups)
                 with (out / "summary.txt").open("a") as fh:
-                    Console(file=fh, width=120).print(groups)
-            png = plot_scores(outcome.rows, out / "scores.png")
+                    Console(file=fh, width=160).print(groups)
         except OSError as err:
             raise PureCoursesError(
                 f"{printable(out)}: cannot write the summary ({err.strerror or err}); the "

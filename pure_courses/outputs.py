@@ -195,7 +195,7 @@ def run_outputs(args) -> list[OutputPath]:
     """The output files of a ``run``/``practice``/``replay``: ``--json``, ``--record``, a file
     ``--rerun`` and every ``--snapshot`` path (the options a command does not have are skipped)."""
     outs = []
-    for option, attr in (("--json", "json"), ("--record", "record")):
+    for option, attr in (("--json", "json"), ("--record", "record"), ("--video", "video")):
         value = getattr(args, attr, None)
         if value is not None and value != "-":
             outs.append(OutputPath(option, value))

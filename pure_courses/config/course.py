@@ -354,7 +354,8 @@ class GoalFile(Section):
 
 
 class PenaltiesFile(Section):
-    """Multiplicative infraction penalties: score = completion × Π (1 − p_k)^n_k."""
+    """Multiplicative infraction penalties: score = completion × Π (1 − p_k)^n_k, × (1 − p_fall)
+    or (1 − p_timeout) when the run ends in a fall or at the time limit."""
 
     tape_crossing: float = number("", "Penalty per tape crossing (fraction).", 0.05, **_FRACTION)
     wall_contact: float = number("", "Penalty per wall contact (fraction).", 0.10, **_FRACTION)
@@ -363,6 +364,12 @@ class PenaltiesFile(Section):
     )
     missed_checkpoint: float = number(
         "", "Penalty per missed checkpoint (fraction).", 0.10, **_FRACTION
+    )
+    fall: float = number(
+        "", "Failure penalty of a run ending in a fall (fraction).", 0.5, **_FRACTION
+    )
+    timeout: float = number(
+        "", "Failure penalty of a run ending at the time limit (fraction).", 0.3, **_FRACTION
     )
 
 

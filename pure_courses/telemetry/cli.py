@@ -185,6 +185,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParse
         "--score", action="store_true", help="print the score card of the replayed run as JSON"
     )
     p.add_argument("--json", metavar="OUT", default=None, help="write that score card to OUT")
+    from pure_courses.view.options import add_video_options  # declares options; no pygame
+
+    add_video_options(p)
     p.set_defaults(func=run_replay)
     return p
 
@@ -202,10 +205,10 @@ def run_replay(args: argparse.Namespace) -> int:
     if not path.is_file():
         raise PureCoursesError(f"{printable(path)}: no such file")
     if is_rrd(path):
-        if args.rerun is not None or args.score or args.json is not None:
+        if args.rerun is not None or args.score or args.json is not None or args.video:
             raise PureCoursesError(
-                f"{path}: a Rerun recording opens in the viewer; --rerun, --score and --json "
-                "apply to recorded-input files"
+                f"{path}: a Rerun recording opens in the viewer; --rerun, --score, --json and "
+                "--video apply to recorded-input files"
             )
         from pure_courses.telemetry.viewer import open_in_viewer
 
@@ -216,17 +219,22 @@ def run_replay(args: argparse.Namespace) -> int:
 
 def _replay_recording(path: Path, args: argparse.Namespace) -> int:
     from pure_courses.outputs import check_outputs, run_outputs, write_text
-    from pure_courses.rider.record import load_recording, simulation_from_recording
-    from pure_courses.scoring import ScoreKeeper
+    from pure_courses.rider.record import (
+        load_recording,
+        replay_score_keeper,
+        simulation_from_recording,
+    )
 
     recording = load_recording(path)
     check_outputs(run_outputs(args))
     sim = simulation_from_recording(recording)
-    keeper = ScoreKeeper.for_simulation(sim, {"replay_of": str(path)})
-    sim.add_observer(keeper)
+    keeper = replay_score_keeper(sim, recording, str(path))  # scored as the recorded run was
     target = args.rerun
-    if target is None and not (args.score or args.json):
+    if target is None and not (args.score or args.json or args.video):
         target = parse_target("spawn")
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: keeper.card)
     sink = None
     if target is not None:
         from pure_courses.telemetry.rerun import attach_rerun

@@ -16,17 +16,25 @@ PRACTICE_EPILOG = """\
 keys (also on screen with H):
   W/S or Up/Down     lean forward / back        A/D or Left/Right  lean left / right
   Q/E                twist left / right (spin)  Tab                choose a sensitivity
-  + / -              raise / lower it by 0.05   P pause   R restart   Esc quit
+  + / -              raise / lower it by 0.05   P pause   H help (time stands still)
+  R                  restart (the attempt so far is kept)
+  Esc                end the attempt and show the score card; Esc again or Q quits
+
+The clock starts at your first riding key after a 3-2-1. Each attempt is written: the first
+to --json/--record FILE, attempt N to FILE-attemptN.json. Ctrl-C ends the attempt, writes its
+files and exits with 130.
 
 examples:
   pure-courses practice slalom                          ride a shipped course in a window
   pure-courses practice braking --rider mwcu-novice --scheme hacs1 --nu-p 0.4
   pure-courses practice hallway-forward --headless --key-script keys.yaml --max-seconds 10
   pure-courses practice projected-sweep --snapshot t=3:start.png --snapshot t=end:end.png
+  pure-courses practice slalom --headless --key-script keys.yaml --video ride.gif
 
 A key script lists timed key downs/ups in simulated seconds:
   [{t: 0.5, down: w}, {t: 3.0, up: w}, {t: 3.5, down: s}, {t: 5.0, up: s}]
-At the end (goal, fall, time limit, Esc) the score card is shown and printed.
+At the end (goal, fall, time limit, Esc) the score card is shown and printed. Without a
+display, practice refuses to start (use --headless --key-script FILE).
 """
 
 
@@ -56,6 +64,7 @@ def _positive_seconds(text: str) -> float:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``practice COURSE ...`` to the ``pure-courses`` subcommands."""
     from pure_courses.cli_runs import add_output_options, add_rider_options
+    from pure_courses.view.options import add_video_options
 
     p = sub.add_parser(
         "practice",
@@ -82,8 +91,15 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--size", type=parse_size, default=(1280, 720), metavar="WxH", help="window size"
     )
-    p.add_argument("--fps", type=float, default=60.0, help="window frames per second (default 60)")
+    p.add_argument(
+        "--fps",
+        type=float,
+        default=None,
+        help="window frames per second (default 60) and --video frames per second "
+        "(default 30 for .mp4, 15 for .gif)",
+    )
     add_output_options(p)
+    add_video_options(p, fps=False)
     p.set_defaults(func=run_practice)
 
 
@@ -92,15 +108,19 @@ def run_practice(args: argparse.Namespace) -> int:
     from pure_courses.cli_runs import sensitivities_from
     from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, resolve_course
-    from pure_courses.view.practice import PracticeSession
+    from pure_courses.view.practice import NO_DISPLAY, PracticeSession, display_available
     from pure_courses.view.snapshot import parse_snapshot_spec
 
+    if not args.headless and not display_available():
+        raise PureCoursesError(NO_DISPLAY)
     if args.headless and not args.key_script:
         raise PureCoursesError("--headless needs --key-script FILE (nobody is at the keyboard)")
     if args.key_script and not Path(args.key_script).is_file():
         raise PureCoursesError(f"--key-script: no such file: {args.key_script}")
-    if not 1.0 <= args.fps <= 240.0:
-        raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {args.fps:g}")
+    window_fps = 60.0 if args.fps is None else args.fps
+    if not 1.0 <= window_fps <= 240.0:
+        raise PureCoursesError(f"--fps: expected 1 to 240 frames per second, got {window_fps:g}")
+    args.video_fps = args.fps  # None: the video's default (30 for .mp4, 15 for .gif)
     snapshots = [parse_snapshot_spec(s) for s in args.snapshot]
     from pure_courses.outputs import check_outputs, run_outputs
 
@@ -115,7 +135,7 @@ def run_practice(args: argparse.Namespace) -> int:
         sim,
         headless=args.headless,
         max_seconds=args.max_seconds,
-        fps=args.fps,
+        fps=window_fps,
         size=args.size,
         snapshots=snapshots,
         json_out=args.json,
@@ -124,14 +144,20 @@ def run_practice(args: argparse.Namespace) -> int:
     if args.record:
         from pure_courses.rider.record import Recorder
 
-        sim.add_observer(Recorder(args.record))
-        session.recording = True
+        recorder = Recorder(args.record)
+        sim.add_observer(recorder)
+        session.set_recorder(recorder)
     sink = None
     if args.rerun:
         from pure_courses.telemetry import attach_rerun
 
         sink = attach_rerun(sim, args.rerun, name=f"practice · {course.name} · {profile.name}")
-    card = session.run()
-    if sink is not None:
-        sink.close(card)  # the last attempt's card goes into its recording
+    from pure_courses.view.options import attach_watchers
+
+    attach_watchers(sim, args, card=lambda: session.keeper.card)
+    try:
+        session.run()
+    finally:  # also on Ctrl-C: the attempt was scored before it re-raises
+        if sink is not None:
+            sink.close(session.keeper.card)  # the last attempt's card goes into its recording
     return 0

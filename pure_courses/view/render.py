@@ -18,6 +18,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections import deque
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -100,7 +101,7 @@ HELP_LINES = (
     ("P", "pause"),
     ("R", "restart"),
     ("H", "show / hide this help"),
-    ("Esc", "quit (prints the score card)"),
+    ("Esc", "end the attempt (again, or Q: quit)"),
 )
 
 
@@ -125,6 +126,7 @@ class HudState:
     interactive: bool = False
     card_title: str = ""
     card_lines: tuple[str, ...] | None = None
+    countdown: str = ""  # the 3-2-1 (then "GO ...") before the clock starts
 
     @classmethod
     def from_sim(cls, sim: Any, **kw: Any) -> HudState:
@@ -202,6 +204,8 @@ class Renderer:
         self.hud_rect = pygame.Rect(map_w, 0, self.size[0] - map_w, self.size[1])
         self.camera = Camera(course.arena.min, course.arena.max, tuple(self.map_rect))
         self._fonts: _Fonts | None = None
+        self._static: pygame.Surface | None = None  # the fixed camera's course picture
+        self._static_key: tuple | None = None
         self._hallways = [(*a, *b[::-1]) for a, b in (h.edge_lines() for h in course.hallways)]
         self._walls = [seg for _, seg in course.labelled_segments("wall")]
         self._tape = [seg for _, seg in course.labelled_segments("tape")]
@@ -225,6 +229,7 @@ class Renderer:
     def reset(self) -> None:
         """Forget the trail, the infractions and the last frame (restart)."""
         self.trail: deque[tuple[float, float]] = deque(maxlen=TRAIL_POINTS)
+        self.path: list[tuple[float, float]] = []  # the whole trajectory (end images)
         self.infractions = dict.fromkeys(INFRACTION_KINDS.values(), 0)
         self.gates: set[int] = set()
         self.last_frame: Frame | None = None
@@ -237,6 +242,7 @@ class Renderer:
         """Observer hook: keep the trail, the infractions so far and the frame to draw."""
         if not self.trail or math.dist(self.trail[-1], (frame.x, frame.y)) >= TRAIL_STEP_M:
             self.trail.append((float(frame.x), float(frame.y)))
+            self.path.append(self.trail[-1])
         for event in frame.events:
             label = INFRACTION_KINDS.get(event.kind)
             if label is not None:
@@ -281,14 +287,90 @@ class Renderer:
         self.draw(surface, frame, hud)
         return save_png(surface, path)
 
+    def end_image(
+        self, title: str, lines: Iterable[str], infractions: Iterable[Any] = ()
+    ) -> pygame.Surface:
+        """The end of a run as one picture: the whole arena with the whole trajectory and the
+        places of the infractions (numbered as on the card), and the score card beside the map,
+        not over it."""
+        fonts = self.fonts
+        title_img = fonts.large.render(title, True, ACCENT)
+        line_imgs = [fonts.normal.render(line, True, TEXT) for line in lines]
+        card_w = 48 + max([title_img.get_width(), *(i.get_width() for i in line_imgs)])
+        map_w, height = self.map_rect.width, self.size[1]
+        height = max(height, 110 + 24 * len(line_imgs))
+        surface = pygame.Surface((map_w + card_w, height))
+        surface.fill(OUTSIDE)
+        saved = self.camera, self.map_rect, self.trail
+        try:
+            self.map_rect = pygame.Rect(0, 0, map_w, height)
+            self.camera = Camera(
+                self.course.arena.min, self.course.arena.max, tuple(self.map_rect), 0.0
+            )  # the whole arena, however large
+            self.trail = self.path
+            surface.set_clip(self.map_rect)
+            frame = self.last_frame
+            self._draw_course(surface, frame)
+            if frame is not None:
+                self._draw_lights(surface, frame)
+                self._draw_trail(surface)
+                self._draw_device(surface, frame)
+            for k, inf in enumerate(infractions, start=1):
+                u, v = self.camera.to_screen(inf.x, inf.y)
+                pygame.draw.line(surface, WARN, (u - 6, v - 6), (u + 6, v + 6), 3)
+                pygame.draw.line(surface, WARN, (u - 6, v + 6), (u + 6, v - 6), 3)
+                label = fonts.small.render(str(k), True, WARN)
+                surface.blit(label, (u + 8, v - 18))
+            self._draw_scale_bar(surface)
+            surface.set_clip(None)
+        finally:
+            self.camera, self.map_rect, self.trail = saved
+        card = pygame.Rect(map_w, 0, card_w, height)
+        surface.fill(PANEL, card)
+        pygame.draw.line(surface, DIM, card.topleft, card.bottomleft, 1)
+        surface.blit(title_img, (card.left + 24, 16))
+        y = 60
+        for img in line_imgs:
+            surface.blit(img, (card.left + 24, y))
+            y += 24
+        return surface
+
+    def end_snapshot(
+        self, path: str | Path, title: str, lines: Iterable[str], infractions: Iterable[Any] = ()
+    ) -> Path:
+        """Save :meth:`end_image` as PNG."""
+        return save_png(self.end_image(title, lines, infractions), path)
+
     # ------------------------------------------------------------------ the map
     def _pts(self, points) -> list[tuple[int, int]]:
         to = self.camera.to_screen
         return [to(x, y) for x, y in points]
 
     def _draw_course(self, surface: pygame.Surface, frame: Frame | None) -> None:
+        """The floor, walls, tape, goal and gates. With a fixed camera everything but the gates
+        (their colour changes when passed) is painted once and reused: ~2 ms per frame less."""
+        cam = self.camera
+        if cam.follows:
+            self._draw_static(surface)
+        else:
+            key = (cam.scale, cam.center, tuple(self.map_rect), surface.get_size())
+            if self._static_key != key:
+                self._static = pygame.Surface(surface.get_size())
+                self._draw_static(self._static)
+                self._static_key = key
+            surface.blit(self._static, self.map_rect, self.map_rect)
+        for i, (a, b) in enumerate(self.course.checkpoints):
+            colour = GATE_DONE if i in self.gates else GATE
+            pa, pb = self._pts((a, b))
+            _dashed(surface, colour, (pa, pb), max(2, cam.px(0.03)), dash_px=10)
+            number = self.fonts.small.render(str(i + 1), True, colour)  # gates count from 1
+            mid = ((pa[0] + pb[0]) // 2, (pa[1] + pb[1]) // 2)
+            surface.blit(number, number.get_rect(midbottom=(mid[0], mid[1] - 4)))
+
+    def _draw_static(self, surface: pygame.Surface) -> None:
         cam, course = self.camera, self.course
         (x0, y0), (x1, y1) = course.arena.min, course.arena.max
+        surface.fill(OUTSIDE, self.map_rect)
         floor = self._pts([(x0, y1), (x1, y1), (x1, y0), (x0, y0)])
         pygame.draw.polygon(surface, FLOOR, floor)
         self._draw_grid(surface)
@@ -299,9 +381,6 @@ class Renderer:
                 pygame.draw.polygon(surface, OBSTACLE, self._pts(ob.outline()))
         if len(course.route) >= 2:
             _dashed(surface, ROUTE, self._pts(course.route), 1, dash_px=8)
-        for i, (a, b) in enumerate(course.checkpoints):
-            colour = GATE_DONE if i in self.gates else GATE
-            _dashed(surface, colour, self._pts((a, b)), max(2, cam.px(0.03)), dash_px=10)
         goal = course.goal
         gc, gr = cam.to_screen(*goal.center), cam.px(goal.radius)
         _alpha_circle(surface, GOAL, gc, gr, 60)
@@ -393,6 +472,11 @@ class Renderer:
             self._draw_card(surface, hud)
         elif hud.show_help:
             self._draw_help(surface)
+            tip = "the clock starts after 3-2-1, at your first riding key · H closes this"
+            _banner(surface, fonts.normal, tip, (rect.centerx, rect.bottom - 30))
+        elif hud.countdown:
+            font = fonts.title if len(hud.countdown) <= 2 else fonts.large
+            _banner(surface, font, hud.countdown, rect.center)
 
     def _panel(
         self, surface: pygame.Surface, width: int, height: int, avoid: tuple[int, int] | None = None
@@ -435,7 +519,7 @@ class Renderer:
             surface.blit(line, (box.left + 24, y))
             y += row
         if hud.interactive:
-            hint = fonts.small.render("R ride again  ·  Esc quit", True, DIM)
+            hint = fonts.small.render("R ride again  ·  Esc or Q quit", True, DIM)
             surface.blit(hint, (box.left + 24, box.bottom - 30))
 
     # ------------------------------------------------------------------ the HUD
@@ -557,7 +641,7 @@ class Renderer:
         target as a tick. Frontal lean and twist are positive to the left (SPEC.md §2), so the
         bar puts their positive end on the left, as the rider sees it."""
         lo, hi = range_deg
-        self._label_value(surface, label, f"{_signed(value_deg)}°", left, y, width)
+        self._label_value(surface, label, _worded(value_deg, names, positive_left), left, y, width)
         bar = pygame.Rect(left, y + 24, width, 12)
         pygame.draw.rect(surface, BAR_BG, bar, border_radius=3)
 
@@ -584,16 +668,20 @@ class Renderer:
         worst = max(abs(tf), abs(tl)) / self.fall_tilt_deg
         colour = WARN if worst > 0.5 else TEXT
         surface.blit(fonts.bold.render("Tilt", True, TEXT), (left, y))
-        value = fonts.normal.render(f"fwd {_signed(tf)}°  left {_signed(tl)}°", True, colour)
+        tilt = f"{_worded(tf, ('back', 'fwd'), False)}  {_worded(tl, ('left', 'right'), True)}"
+        value = fonts.normal.render(tilt, True, colour)
         surface.blit(value, value.get_rect(topright=(left + width, y)))
         y += 24
         tp_f, tp_l = frame.tau_p
-        tau = fonts.normal.render(
-            f"fwd {_signed(tp_f)}  left {_signed(tp_l)}  of {self.tau_p_ref_nm:.0f} N m", True, TEXT
+        moment = (
+            f"{_worded(tp_f, ('back', 'fwd'), False, ' N m')}  "
+            f"{_worded(tp_l, ('left', 'right'), True, ' N m')}  (ref {self.tau_p_ref_nm:.0f})"
         )
-        surface.blit(fonts.bold.render("τ_p", True, TEXT), (left, y))
+        surface.blit(fonts.bold.render("Interaction", True, TEXT), (left, y))
+        tau = fonts.normal.render(moment, True, TEXT)
         surface.blit(tau, tau.get_rect(topright=(left + width, y)))
-        return y + 32
+        surface.blit(fonts.small.render("moment", True, TEXT), (left, y + 20))
+        return y + 44
 
     def _infraction_rows(self, surface, left: int, y: int) -> int:
         fonts = self.fonts
@@ -606,7 +694,7 @@ class Renderer:
         y += 24
         n_gates = len(self.course.checkpoints)
         if n_gates:
-            gates = f"gates {len(self.gates)}/{n_gates}"
+            gates = f"gates passed {len(self.gates)} of {n_gates}"
             surface.blit(fonts.normal.render(gates, True, DIM), (left + 120, y))
             y += 24
         return y + 8
@@ -646,10 +734,16 @@ _SENS_LABEL = {"nu": "nu  (ν)", "nu_p": "nu_p  (ν_P)", "nu_i": "nu_i  (ν_I)",
 
 
 # ---------------------------------------------------------------------- drawing helpers
-def _signed(value: float) -> str:
-    """``+1.2`` / ``-0.4`` / ``+0.0`` (never ``-0.0``), one decimal."""
-    text = f"{value:+.1f}"
-    return "+0.0" if text == "-0.0" else text
+def _worded(value: float, names: tuple[str, str], positive_first: bool, unit: str = "°") -> str:
+    """``7.0° left`` / ``12 N m fwd``: the size and the side in words, as the bar's ends are
+    labelled (``names`` = (left end, right end) of the bar; ``positive_first``: positive values
+    are the left end's side, as frontal lean and twist are, SPEC.md §2)."""
+    digits = 0 if unit.strip() == "N m" else 1
+    text = f"{abs(value):.{digits}f}{unit}"
+    if round(abs(value), digits) == 0:
+        return text
+    positive, negative = (names[0], names[1]) if positive_first else (names[1], names[0])
+    return f"{text} {positive if value > 0 else negative}"
 
 
 def _mix(a: Colour, b: Colour, w: float) -> Colour:
