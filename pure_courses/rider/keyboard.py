@@ -37,7 +37,6 @@ from pure_courses.config.kinds import read_document
 from pure_courses.config.reader import Document
 from pure_courses.errors import ConfigError, PureCoursesError
 from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.registry import register_policy
 
 __all__ = [
     "KEY_AXES",
@@ -124,7 +123,6 @@ def load_key_script(path: str | Path) -> list[KeyEvent]:
     return _events(doc)
 
 
-@register_policy("keyboard")
 class KeyboardPolicy(Policy):
     """Held keys → desired lean/twist, ramping at the rider's rates (see the module docstring).
 
@@ -143,6 +141,8 @@ class KeyboardPolicy(Policy):
     target : tuple of float
         The current (ramped) desired ``(lean_f, lean_l, twist)`` [rad].
     """
+
+    name = "keyboard"
 
     def __init__(
         self,

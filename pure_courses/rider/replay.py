@@ -16,14 +16,12 @@ from pathlib import Path
 
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.record import Recording, load_recording
-from pure_courses.rider.registry import register_policy
 
 __all__ = ["ReplayPolicy"]
 
 UPRIGHT = (0.0, 0.0, 0.0)
 
 
-@register_policy("replay")
 class ReplayPolicy(Policy):
     """Play back recorded ``(lean_f, lean_l, twist)`` targets [rad].
 
@@ -43,6 +41,8 @@ class ReplayPolicy(Policy):
     >>> [policy.decide(None) for _ in range(4)]
     [(0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.1, 0.0, 0.0), (0.1, 0.0, 0.0)]
     """
+
+    name = "replay"
 
     def __init__(
         self,

@@ -82,7 +82,6 @@ import numpy as np
 from pure_courses.rider.human import human_brake_lean, start_human_braking
 from pure_courses.rider.perception import Perception, Policy
 from pure_courses.rider.profile import RiderProfile
-from pure_courses.rider.registry import register_policy
 from pure_courses.rider.route import CrossingRegion, RiderRoute, crossing_regions
 
 __all__ = ["ScriptedGains", "ScriptedPolicy"]
@@ -149,7 +148,6 @@ def _wrap(a: float) -> float:
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@register_policy("scripted")
 class ScriptedPolicy(Policy):
     """Route-following feedback rider; see the module docstring for its loops.
 
@@ -171,6 +169,8 @@ class ScriptedPolicy(Policy):
         ``settle``, ``ride``, ``wait`` (short of a crossing zone), ``brake``, ``abort`` (the
         braking test's lane ran out before the light turned red) or ``stopped``.
     """
+
+    name = "scripted"
 
     def __init__(
         self,

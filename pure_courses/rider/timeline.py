@@ -6,12 +6,10 @@ import bisect
 from collections.abc import Sequence
 
 from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.registry import register_policy
 
 __all__ = ["TimelinePolicy"]
 
 
-@register_policy("timeline")
 class TimelinePolicy(Policy):
     """Desired ``(lean_f, lean_l, twist)`` [rad] from ``points = [(t, lean_f, lean_l, twist), ...]``.
 
@@ -19,6 +17,8 @@ class TimelinePolicy(Policy):
     next (a zero-order hold, exact for replaying sampled targets). Before the first point and after
     the last the end values hold.
     """
+
+    name = "timeline"
 
     def __init__(self, points: Sequence[Sequence[float]], interpolate: bool = True):
         if not points:
