@@ -166,6 +166,7 @@ def _run_python(code: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
 
 
+@pytest.mark.slow
 def test_import_stays_light_and_the_env_registers_in_either_order():
     light = _run_python(
         "import sys, pure_courses; "
@@ -207,6 +208,7 @@ def test_docstring_examples_run(module):
     assert result.attempted >= 5 and result.failed == 0
 
 
+@pytest.mark.slow
 def test_run_outputs_record_and_snapshot_as_the_cli_does(tmp_path):
     rec, png, out = tmp_path / "run.rec", tmp_path / "end.png", tmp_path / "replay.json"
     card = pure_courses.run("braking", nu_p=0.7, record=rec, snapshot=[f"t=end:{png}"])

@@ -14,6 +14,7 @@ import pytest
         "pure_courses.closed_loop, pure_courses.rider.torso",
     ],
 )
+@pytest.mark.slow
 def test_core_imports_no_pygame_rerun_or_pymunk(modules):
     code = (
         f"import sys; import {modules}; "
@@ -24,6 +25,7 @@ def test_core_imports_no_pygame_rerun_or_pymunk(modules):
     assert proc.returncode == 0, f"{modules} imported: {proc.stdout.strip()} {proc.stderr}"
 
 
+@pytest.mark.slow
 def test_cli_help_does_not_load_the_heavy_packages():
     code = (
         "import sys; from pure_courses.cli import build_parser; build_parser(); "

@@ -103,6 +103,7 @@ def test_user_errors_are_one_line_with_exit_2(
     assert out == "" and err == "x.yaml: a.b: first part second part\n"
 
 
+@pytest.mark.slow
 def test_module_and_console_script_run() -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "pure_courses.cli", "validate", str(courses_dir() / "indoor.yaml")],

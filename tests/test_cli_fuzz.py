@@ -140,6 +140,7 @@ _KINDS = st.sampled_from(["fresh", "under-file", "dir", "empty", "long", "proc"]
     out_kind=st.one_of(st.just("fresh"), _KINDS),
     out_name=_NAMES,
 )
+@pytest.mark.slow
 def test_batch_values(capsys, world, sweeps, seeds, jobs, max_runs, scheme, out_kind, out_name):
     argv = ["batch", "--dry-run", "--courses", str(world / "tiny.yaml"), "--seeds", str(seeds)]
     argv += ["--schemes", scheme, "--out", _out_path(world, out_kind, out_name)]
@@ -186,6 +187,7 @@ def test_batch_values(capsys, world, sweeps, seeds, jobs, max_runs, scheme, out_
     kind=_KINDS,
     name=_NAMES,
 )
+@pytest.mark.slow
 def test_run_output_paths(capsys, world, monkeypatch, option, kind, name):
     import pure_courses.runner as runner
 
@@ -219,6 +221,7 @@ def test_run_output_paths(capsys, world, monkeypatch, option, kind, name):
     seed=st.integers(-(2**31), 2**31),
     with_json=st.booleans(),
 )
+@pytest.mark.slow
 def test_run_values_ride_or_refuse(capsys, world, nu, nu_p, scheme, seed, with_json):
     tmp = tempfile.mkdtemp(prefix="fuzz-run-")
     try:
@@ -250,6 +253,7 @@ def test_run_values_ride_or_refuse(capsys, world, nu, nu_p, scheme, seed, with_j
 
 @settings(SETTINGS, max_examples=200)
 @given(seconds=_NUMBER_TEXT)
+@pytest.mark.slow
 def test_max_seconds_values(seconds):
     import argparse
 

@@ -19,6 +19,7 @@ from pure_courses.env import CourseEnv
 ENV_ID = "pure_courses/Course-v0"
 
 
+@pytest.mark.slow
 def test_env_checker_passes_without_warnings():
     for course in ("hallway-forward", "projected-sweep"):
         env = gymnasium.make(ENV_ID, course=course, render_mode="rgb_array")
@@ -47,6 +48,7 @@ def _random_rollout(course: str, seed: int, steps: int = 1000) -> tuple[np.ndarr
 
 
 @pytest.mark.parametrize("course", ["slalom", "projected-sweep", "braking"])
+@pytest.mark.slow
 def test_random_steps_run_and_are_deterministic_for_a_seed(course):
     a, _ = _random_rollout(course, seed=7)
     b, _ = _random_rollout(course, seed=7)
@@ -141,6 +143,7 @@ def _episode(env, action, **reset):
             return total, terminated, truncated, info, infractions
 
 
+@pytest.mark.slow
 def test_reward_is_progress_minus_the_cards_penalties():
     env = CourseEnv("slalom", fall_penalty=40.0)
     total, terminated, truncated, info, infractions = _episode(env, [0.4, 0.0, 0.0], seed=0)
@@ -240,6 +243,7 @@ def test_bad_action_is_refused_before_the_physics(action):
     assert np.isfinite(obs).all()
 
 
+@pytest.mark.slow
 def test_vector_envs_match_single_envs():
     actions = np.random.default_rng(0).uniform(-1, 1, (60, 2, 3)).astype(np.float32)
     vec = gymnasium.make_vec(ENV_ID, num_envs=2, vectorization_mode="sync", course="slalom")
@@ -262,6 +266,7 @@ def test_vector_envs_match_single_envs():
     assert np.array_equal(obs, seen[-1])
 
 
+@pytest.mark.slow
 def test_render_modes():
     env = gymnasium.make(ENV_ID, course="slalom", render_mode="rgb_array")
     env.reset(seed=0)

@@ -166,6 +166,7 @@ def test_check_functions_directly(tmp_path):
 
 
 @pytest.mark.skipif(os.geteuid() != 0 or not Path("/usr/bin/unshare").exists(), reason="root")
+@pytest.mark.slow
 def test_a_read_only_mount_is_refused(tmp_path):
     ro = tmp_path / "ro"
     ro.mkdir()
@@ -198,6 +199,7 @@ def test_printable_shows_what_a_terminal_would_act_on(raw, shown):
     printable(raw).encode("utf-8")  # always encodable: printing cannot crash
 
 
+@pytest.mark.slow
 def test_hostile_course_names_print_safely(tmp_path):
     hostile = "evil\n\x1b[2J[bold]x[red\udcff"
     name = os.fsencode(hostile)  # the surrogate is the raw byte 0xff of a file name
@@ -235,6 +237,7 @@ def test_hostile_course_names_print_safely(tmp_path):
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
 @pytest.mark.parametrize("option", ["--json", "--record"])
+@pytest.mark.slow
 def test_a_full_disk_is_one_line_and_the_card_is_still_shown(place, option):
     proc = subprocess.run(
         [

@@ -148,6 +148,7 @@ def _version(pure: bool) -> str:
     return out.stdout.strip()
 
 
+@pytest.mark.slow
 def test_version_says_how_the_process_runs_the_hot_path():
     forced = _version(pure=True)
     assert forced.startswith("pure-courses ") and forced.endswith("(hot path: pure Python)")

@@ -21,6 +21,7 @@ def rows(out_dir):
         return sorted(csv.DictReader(fh), key=lambda r: r["key"])
 
 
+@pytest.mark.slow
 def test_spec_expansion_and_seeds(batch_dir):
     spec = load_batch_spec(batch_dir / "spec.yaml")
     runs = expand(spec)
@@ -36,6 +37,7 @@ def test_spec_expansion_and_seeds(batch_dir):
     assert parse_sweep("nu_p=0:1:0.25") == ("nu_p", (0.0, 0.25, 0.5, 0.75, 1.0))
 
 
+@pytest.mark.slow
 def test_bad_specs_give_one_line_errors(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("courses: [x.yaml]\nschemes: {hacs9: {}}\n")
@@ -51,6 +53,7 @@ def test_bad_specs_give_one_line_errors(tmp_path):
     assert "Traceback" not in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_jobs_1_and_2_give_identical_rows(batch_dir):
     cli("batch", "spec.yaml", "--jobs", "1", "--out", "one", "--no-progress", cwd=batch_dir)
     cli("batch", "spec.yaml", "--jobs", "2", "--out", "two", "--no-progress", cwd=batch_dir)
@@ -68,6 +71,7 @@ def test_jobs_1_and_2_give_identical_rows(batch_dir):
     assert table.num_rows == 12 and table.schema.field("score").type.to_pandas_dtype() is not object
 
 
+@pytest.mark.slow
 def test_interrupt_then_resume_equals_uninterrupted(batch_dir):
     # 72 runs: long enough that the interrupt lands in the middle even on a fast machine.
     spec = batch_dir / "spec.yaml"
@@ -105,6 +109,7 @@ def test_interrupt_then_resume_equals_uninterrupted(batch_dir):
     assert resumed == rows(batch_dir / "full")
 
 
+@pytest.mark.slow
 def test_a_failing_run_is_an_error_row_and_the_rest_complete(batch_dir):
     (batch_dir / "courses" / "broken.yaml").write_text("name: broken\narena: {min: [0, 0]}\n")
     proc = cli(
@@ -128,6 +133,7 @@ def test_a_failing_run_is_an_error_row_and_the_rest_complete(batch_dir):
 
 
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="ray is not installed")
+@pytest.mark.slow
 def test_ray_executor_gives_the_same_rows_as_local(batch_dir):
     cli("batch", "spec.yaml", "--jobs", "2", "--out", "local", "--no-progress", cwd=batch_dir)
     proc = cli("batch", "spec.yaml", "--jobs", "2", "--executor", "ray", "--out", "ray",
@@ -139,6 +145,7 @@ def test_ray_executor_gives_the_same_rows_as_local(batch_dir):
         assert "private network namespace" in proc.stderr
 
 
+@pytest.mark.slow
 def test_rerun_dir_saves_one_recording_per_run(batch_dir, rerun_cli_env):
     cli("batch", "spec.yaml", "--jobs", "2", "--out", "rec", "--rerun-dir", "rrd", "--no-progress",
         cwd=batch_dir)  # fmt: skip

@@ -84,6 +84,7 @@ def _csv_rows(path: Path) -> list[dict]:
 
 @FAST
 @given(cut=st.integers(min_value=0, max_value=10**9))
+@pytest.mark.slow
 def test_a_cut_at_any_byte_keeps_every_whole_row_and_drops_the_torn_one(full, cut):
     _root, data, rows = full
     cut %= len(data) + 1
@@ -136,6 +137,7 @@ def _corrupt(line: bytes, kind: str, pos: int, junk: bytes) -> bytes:
     pos=st.integers(0, 10_000),
     junk=st.binary(min_size=1, max_size=8),
 )
+@pytest.mark.slow
 def test_a_corrupted_row_is_dropped_and_kept_aside_and_no_wrong_value_is_accepted(
     full, which, kind, pos, junk
 ):
@@ -318,6 +320,7 @@ def test_a_really_full_disk_is_one_line_and_exit_2(full, tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_the_cli_says_a_repair_in_one_line_and_completes_the_batch(batch_dir):
     from .conftest import cli
 

@@ -125,11 +125,13 @@ def _interrupt_batch(batch_dir, executor, when, sig=signal.SIGINT, to_group=True
 
 
 @pytest.mark.parametrize("when", ["start", "middle", "end"])
+@pytest.mark.slow
 def test_ctrl_c_on_a_local_batch(batch_dir, tag, when):
     _interrupt_batch(batch_dir, "local", when)
 
 
 @pytest.mark.parametrize("to_group", [False, True])
+@pytest.mark.slow
 def test_sigterm_on_a_local_batch_stops_it_without_worker_tracebacks(batch_dir, tag, to_group):
     proc, rows, stderr = _interrupt_batch(
         batch_dir, "local", "middle", sig=signal.SIGTERM, to_group=to_group
@@ -137,6 +139,7 @@ def test_sigterm_on_a_local_batch_stops_it_without_worker_tracebacks(batch_dir, 
     assert proc.returncode == 130 and 3 <= len(rows) < 24, stderr
 
 
+@pytest.mark.slow
 def test_sigkill_of_a_local_batch_leaves_no_workers(batch_dir, tag):
     from .conftest import COURSE
 
@@ -162,6 +165,7 @@ def test_ctrl_c_on_a_ray_batch_leaves_no_ray_process(batch_dir, tag, when):
     assert "private network namespace" in stderr or "warning: cannot make" in stderr
 
 
+@pytest.mark.slow
 def test_ctrl_c_during_run_still_writes_json_and_record(tmp_path, tag):
     course = tmp_path / "long.yaml"
     from .conftest import COURSE

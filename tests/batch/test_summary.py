@@ -54,6 +54,7 @@ def test_groups_by_rider_and_swept_keys_only():
     assert d["errors"] == 1 and d["score_mean"] is None
 
 
+@pytest.mark.slow
 def test_markdown_has_fixed_decimals_and_units(tmp_path):
     text = summary_markdown(ROWS)
     header = next(line for line in text.splitlines() if line.startswith("| course"))
@@ -67,6 +68,7 @@ def test_markdown_has_fixed_decimals_and_units(tmp_path):
     assert image.shape[1] > 600  # one panel (nu_p) and the legend
 
 
+@pytest.mark.slow
 def test_two_swept_keys_give_two_panels(tmp_path):
     rows = [row("nominal", "hacs3", 50 + 10 * p + i, nu_p=p / 4, nu_i=i / 10)
             for p in range(3) for i in range(2)]  # fmt: skip

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import os
 
+import pytest
+
 import pure_courses.batch as batch
 from pure_courses.batch import expand, spec_from_options
 
@@ -21,6 +23,7 @@ def _runs(batch_dir):
     return expand(spec)
 
 
+@pytest.mark.slow
 def test_workers_are_replaced_after_their_tasks_and_every_run_comes_back_once(
     batch_dir, monkeypatch
 ):
@@ -42,6 +45,7 @@ def test_workers_are_replaced_after_their_tasks_and_every_run_comes_back_once(
     assert all(seen_pids.count(p) <= 2 for p in set(seen_pids))
 
 
+@pytest.mark.slow
 def test_a_worker_that_dies_is_an_error_row_and_the_batch_goes_on(batch_dir, monkeypatch):
     runs = _runs(batch_dir)
     doomed = runs[1].key

@@ -73,6 +73,7 @@ def test_hostile_yaml_is_one_line(text: str, needle: str) -> None:
     assert needle in _err(text)
 
 
+@pytest.mark.slow
 def test_alias_bomb_is_refused_quickly() -> None:
     lines = ["a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]"]
     for i in range(1, 9):
@@ -294,6 +295,7 @@ def test_audit_values_are_refused(tmp_path, capsys, kind, name, old, new, key) -
     assert f"{key}: must be " in err and "(line " in err, err
 
 
+@pytest.mark.slow
 def test_aliased_walls_cannot_expand_to_a_million_segments(tmp_path, capsys) -> None:
     text = (ROOT / "courses" / "slalom.yaml").read_text(encoding="utf-8")
     bomb = "x0: &w0 [[0.1, 0.1], [0.2, 0.2]]\n" + "".join(

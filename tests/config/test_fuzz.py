@@ -202,6 +202,7 @@ KINDS = ("course", "profile", "keys", "policy", "batch", "drivetrain")
 
 
 @pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.slow
 def test_validate_never_tracebacks_or_hangs(kind: str, tmp_path_factory) -> None:
     tmp = tmp_path_factory.mktemp(f"fuzz-{kind}")
 

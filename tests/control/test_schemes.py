@@ -79,6 +79,7 @@ def _lean_for_speed(make_loop, scheme, target, seconds=12.0, **sens):
     return lean, _steady(make_loop, scheme, lean, seconds=seconds, **sens)[0]
 
 
+@pytest.mark.slow
 def test_hacs1_cruise_needs_less_effort_as_nu_p_grows(make_loop):
     c = [_lean_for_speed(make_loop, "hacs1", 1.4, nu_p=nu)[1] for nu in (0.3, 0.6, 0.9)]
     for s in c:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 from typing import Any
 
+import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -48,6 +49,7 @@ PATHS = _paths(BASE)
 
 @settings(max_examples=400, deadline=None)
 @given(st.sampled_from(PATHS), _values, st.booleans())
+@pytest.mark.slow
 def test_any_single_mutation_is_handled(path: tuple, value: Any, delete: bool) -> None:
     data = copy.deepcopy(BASE)
     parent = data
@@ -68,6 +70,7 @@ def test_any_single_mutation_is_handled(path: tuple, value: Any, delete: bool) -
 
 @settings(max_examples=200, deadline=None)
 @given(st.text(max_size=200))
+@pytest.mark.slow
 def test_any_text_is_handled(text: str) -> None:
     from pure_courses.config.reader import parse_yaml
 

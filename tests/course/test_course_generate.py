@@ -130,6 +130,7 @@ def test_shallow_tracks_run_beside_the_route_out_of_reach():
 
 
 @pytest.mark.parametrize("family", ["crossing", "crossing-loop", "composite"])
+@pytest.mark.slow
 def test_every_swept_stretch_has_a_long_free_window(family):
     """Passable by construction: each region of route an obstacle sweeps (its shape grown by
     the footprint and the rider's margin) is left free, at some time of the cycle, for longer

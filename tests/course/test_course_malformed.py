@@ -105,6 +105,7 @@ def test_every_malformed_file_has_an_expectation() -> None:
 
 
 @pytest.mark.parametrize("stem", sorted(EXPECTED))
+@pytest.mark.slow
 def test_cli_reports_one_line_naming_the_key(stem: str) -> None:
     path = MALFORMED / f"{stem}.yaml"
     key, needle, _ = EXPECTED[stem]
@@ -127,6 +128,7 @@ def test_cli_reports_one_line_naming_the_key(stem: str) -> None:
         assert lines[0].endswith(")") and "(line " in lines[0], lines[0]
 
 
+@pytest.mark.slow
 def test_line_number_is_the_faulty_key() -> None:
     text = (MALFORMED / "negative_width.yaml").read_text().splitlines()
     proc = subprocess.run(

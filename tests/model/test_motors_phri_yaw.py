@@ -31,6 +31,7 @@ def test_single_axis_limit_near_spec_value():
 
 @settings(max_examples=200, deadline=None)
 @given(f=torque, l_=torque, z=torque)
+@pytest.mark.slow
 def test_round_trip_and_direction_preserving_saturation(f, l_, z):
     applied, motors, scale = WHEELS.saturate(f, l_, z)
     assert max(abs(m) for m in motors) <= WHEELS.limit_nm * (1 + 1e-12)

@@ -19,6 +19,7 @@ rate = st.floats(-5.0, 5.0)
 
 @settings(max_examples=200, deadline=None)
 @given(th=angle, ze=angle, mass=st.floats(50, 79), height=st.floats(1.6, 1.78))
+@pytest.mark.slow
 def test_mass_matrix_symmetric_positive_definite(th, ze, mass, height):
     m = PlanarModel(params_for_rider(mass, height)).mass_matrix([0.3, th, ze])
     np.testing.assert_allclose(m, m.T, rtol=0, atol=0)

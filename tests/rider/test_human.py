@@ -72,12 +72,14 @@ def five(pilots):
     return {k: {s: _trials(p, s) for s in SCHEMES} for k, p in pilots.items()}
 
 
+@pytest.mark.slow
 def test_both_pilots_complete_braking_with_all_five_schemes(five):
     for cards in five.values():
         assert all(c.completed for cs in cards.values() for c in cs)
 
 
 @pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+@pytest.mark.slow
 def test_both_pilots_stop_inside_the_lane_with_all_five_schemes(five):
     for cards in five.values():
         assert all(not c.infractions for cs in cards.values() for c in cs)

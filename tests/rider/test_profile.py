@@ -408,6 +408,7 @@ angles = st.floats(min_value=1.0, max_value=90.0, allow_nan=False)  # the range 
 
 
 @given(fwd=angles, back=angles, side=angles, noise=st.floats(0.0, 10.0))
+@pytest.mark.slow
 def test_round_trip_is_exact_for_any_angle(
     fwd: float, back: float, side: float, noise: float
 ) -> None:

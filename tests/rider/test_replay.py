@@ -177,6 +177,7 @@ def _valid_doc(slalom) -> dict:
         (lambda d: d["sim_config"].update(warp=9), "sim_config.warp", "unknown key"),
     ],
 )
+@pytest.mark.slow
 def test_malformed_recordings_give_one_line_errors(slalom, tmp_path, mutate, key, message):
     doc = _valid_doc(slalom)
     mutate(doc)

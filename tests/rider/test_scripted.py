@@ -33,6 +33,7 @@ def test_scripted_is_registered():
 
 
 @pytest.mark.parametrize("name", COURSES)
+@pytest.mark.slow
 def test_completes_every_shipped_course_without_infraction(traces, name):
     tr = traces[name]
     assert tr.result.completed, f"{name}: ended by {tr.result.reason} at {tr.result.t:.1f} s"
@@ -42,6 +43,7 @@ def test_completes_every_shipped_course_without_infraction(traces, name):
     assert np.degrees(np.abs(tr["theta_f"]).max()) < 15.0  # far from a fall (25°)
 
 
+@pytest.mark.slow
 def test_sits_upright_while_the_seat_tares(traces):
     tr = traces["hallway-forward"]
     early = tr["t"] <= SETTLE_S

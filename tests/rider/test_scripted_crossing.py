@@ -143,6 +143,7 @@ def _stood_in_a_region(policy, rows):
 @pytest.mark.parametrize(
     ("seed", "angle"), [(12, 15.0), (16, 15.0), (3, 25.0), (16, 25.0), (16, 45.0)]
 )
+@pytest.mark.slow
 def test_rider_waits_outside_and_crosses_shallow_tracks_unhit(seed, angle):
     course = generated_course("crossing", seed, angle_deg=angle, obstacles=2, speed_mps=1.5)
     policy, result, rows = _ride(course, seed)

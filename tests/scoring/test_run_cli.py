@@ -32,6 +32,7 @@ def run_cli(*args, cwd):
     return proc
 
 
+@pytest.mark.slow
 def test_run_json_on_the_braking_course(tmp_path):
     proc = run_cli("braking", "--json", "card.json", cwd=tmp_path)
     card = json.loads((tmp_path / "card.json").read_text())
@@ -49,6 +50,7 @@ def test_run_json_on_the_braking_course(tmp_path):
     assert "braking_distance_m" in proc.stdout  # the readable card on the terminal
 
 
+@pytest.mark.slow
 def test_forced_wall_contact_is_an_infraction_with_its_place(tmp_path):
     (tmp_path / "wall.yaml").write_text(WALL_COURSE)
     (tmp_path / "lean.yaml").write_text(LEAN)

@@ -200,6 +200,7 @@ def test_braking_not_at_rest_by_the_end_is_a_timeout():
     gates=st.sets(st.integers(0, 1)),
     reason=st.sampled_from(["fall", "timeout", "max-time", "request"]),
 )
+@pytest.mark.slow
 def test_no_failed_run_scores_above_the_same_run_completed(
     speed, seconds, n_tape, n_wall, gates, reason
 ):

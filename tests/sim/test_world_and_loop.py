@@ -85,6 +85,7 @@ def test_the_device_moves_at_the_commanded_velocity_in_the_open():
 
 
 @pytest.mark.parametrize("c_drive", [True, False], ids=["c-force-drive", "python-velocity-func"])
+@pytest.mark.slow
 def test_wall_stops_the_ball_without_drift_and_the_device_stays_upright(c_drive, monkeypatch):
     import pure_courses.world as world_module
 

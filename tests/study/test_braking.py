@@ -74,6 +74,7 @@ def test_objective_is_raw_trapezoid_J_and_constraints_hold(nominal):
     assert res.rom_deg == pytest.approx(math.degrees(np.ptp(x[:, 2])))
 
 
+@pytest.mark.slow
 def test_scheme_identities_give_equal_J(nominal):
     """HICS1(1) = HACS1(0) = baseline and HICS1(0) = HICS2(0) (SPEC §5.2) as optimal J; and
     the comparison can fail: at nu = 0.5 HICS1 and HICS2 differ."""
@@ -116,6 +117,7 @@ def test_cannot_stop_is_a_row_not_an_error(nominal):
     assert "IPOPT" in res.reason and math.isfinite(res.cruise_lean_deg)
 
 
+@pytest.mark.slow
 def test_hermite_simpson_agrees_with_trapezoidal(nominal):
     """The two transcriptions converge to the same optimum (J within 1 %)."""
     trap = BrakingProblem("hacs1", nominal, StudyConfig(nodes_per_second=20)).solve(1.0)
@@ -126,6 +128,7 @@ def test_hermite_simpson_agrees_with_trapezoidal(nominal):
     assert hs.braking_time_s == pytest.approx(trap.braking_time_s, abs=0.02)
 
 
+@pytest.mark.slow
 def test_cross_check_through_time_stepping_simulator(full_study, nominal):
     """HACS-1's best trajectory replayed at 200 Hz (RK4, BalancePlane with PI off) with its hip
     torque and a light torso stabiliser stops within a few cm of the collocation result."""

@@ -72,6 +72,7 @@ def test_bare_study_prints_help(capsys):
     assert "braking" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_end_to_end_run_writes_the_three_files(tmp_path, capsys):
     out = tmp_path / "study"
     code = _main(

@@ -10,6 +10,8 @@ import pytest
 
 from pure_courses.study.report import PUBLISHED, comparison, table_markdown, trends, write_outputs
 
+pytestmark = pytest.mark.slow  # the whole study (CasADi solves over the scheme grid)
+
 
 def _J(study, scheme):
     return [r.J for r in study.for_scheme(scheme)]
@@ -89,6 +91,7 @@ def test_comparison_ratios(full_study):
     assert comp["rom_deg"]["hics1"]["ratio"] == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_outputs_are_written(full_study, tmp_path):
     paths = write_outputs(full_study, tmp_path / "out")
     assert [p.name for p in paths] == ["conditions.csv", "table.md", "sweep.png"]

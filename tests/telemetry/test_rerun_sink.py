@@ -27,6 +27,7 @@ def _ns(t: float) -> int:
     return round(t * 1e9)
 
 
+@pytest.mark.slow
 def test_rerun_rrd_verify_accepts_the_file(recorded_run, rerun_cli_env, tmp_path):
     proc = subprocess.run(
         [rerun_binary(), "rrd", "verify", str(recorded_run.path)],
@@ -385,6 +386,7 @@ def test_connect_to_nothing_fails_at_once(tmp_path):
         attach_rerun(braking_simulation(), f"connect={port}")
 
 
+@pytest.mark.slow
 def test_a_run_without_an_end_is_closed_at_exit(tmp_path):
     """A practice window closed mid-run: the interpreter's exit still finishes the file."""
     path = tmp_path / "unfinished.rrd"
@@ -427,6 +429,7 @@ def test_a_sensitivity_change_is_placed_within_half_a_second(tmp_path):
 
 
 @pytest.mark.parametrize("chunk_s", [0.3, 1.0])
+@pytest.mark.slow
 def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
     """Rows sent in many chunks during the run, or in one at the end, are the same rows."""
     runs = {}

@@ -127,6 +127,7 @@ def _free_port() -> int:
 
 
 @pytest.mark.filterwarnings("ignore:RRD file has no footer")  # the receiver writes none
+@pytest.mark.slow
 def test_a_run_streams_to_a_listening_rerun(tmp_path, rerun_cli_env):
     """``connect=PORT`` streams the run over gRPC: the SDK's headless receiver (``rerun --save``,
     no viewer, bound to 127.0.0.1) gets the same recording a file would hold."""

@@ -119,6 +119,7 @@ def test_batch_files_are_named_by_run_key(tmp_path):
     assert tcli.rrd_file_name("../../etc/x") == "etc_x.rrd"  # stays in its directory
 
 
+@pytest.mark.slow
 def test_the_cli_module_does_not_import_rerun():
     code = (
         "import sys, pure_courses.telemetry.cli, pure_courses.telemetry;"
@@ -138,6 +139,7 @@ def test_is_rrd_reads_the_magic(recorded_run, tmp_path):
 # --- through the `run` command and the recorder --------------------------------------------
 
 
+@pytest.mark.slow
 def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_cli_env):
     out, card_path = tmp_path / "out.rrd", tmp_path / "card.json"
     assert _main(["run", "braking", "--rerun", str(out), "--json", str(card_path)]) == 0
@@ -173,6 +175,7 @@ def test_run_with_rerun_writes_a_verified_self_explaining_file(tmp_path, rerun_c
     assert {k: recorded[k] for k in SCORE_KEYS} == {k: card[k] for k in SCORE_KEYS}
 
 
+@pytest.mark.slow
 def test_replay_of_a_recorded_run_reproduces_its_score_card(tmp_path, capsys, rerun_cli_env):
     card_path, rec_path, again = (
         tmp_path / "card.json",

@@ -126,6 +126,7 @@ def test_rerun_saves_an_rrd(tmp_path):
     assert rrd.is_file() and rrd.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_no_display_is_one_line_and_exit_2(tmp_path):
     import os
     import subprocess
@@ -141,6 +142,7 @@ def test_no_display_is_one_line_and_exit_2(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     import os
     import signal

@@ -210,6 +210,7 @@ def test_the_end_screen_is_saved(make_sim, helpers, pygame_display, tmp_path):
     assert any("distance" in line for line in session.hud().card_lines)
 
 
+@pytest.mark.slow
 def test_the_window_loop_runs_in_real_time(make_sim, pygame_display, capsys):
     """Not headless (a dummy-driver window): simulated time follows the wall clock, the window
     shows the device, and Esc (here from a timer) ends the ride with a score card."""
@@ -298,6 +299,7 @@ def test_injected_rider_keys_reach_the_rider_and_focus_loss_releases_them(make_s
     session.close()
 
 
+@pytest.mark.slow
 def test_the_clock_waits_for_the_count_the_help_and_the_first_key(make_sim, pygame_display):
     sim = make_sim("hallway-forward")
     session = PracticeSession(sim)  # a window: help, then 3-2-1, then the first riding key

@@ -38,6 +38,7 @@ def scripted(course="hallway-forward"):
     return Simulation(course, load_profile("nominal"), make_policy("scripted"), "hacs3")
 
 
+@pytest.mark.slow
 def test_mp4_has_one_picture_per_frame_period_and_shows_the_device_moving(tmp_path):
     import av
     import numpy as np
@@ -72,6 +73,7 @@ def test_mp4_has_one_picture_per_frame_period_and_shows_the_device_moving(tmp_pa
     assert video.saved == [tmp_path / "run.mp4"]
 
 
+@pytest.mark.slow
 def test_gif_from_the_command_line_and_one_line_errors(tmp_path):
     from PIL import Image
 
@@ -88,6 +90,7 @@ def test_gif_from_the_command_line_and_one_line_errors(tmp_path):
     assert bad.returncode == 2 and "1 to 60" in bad.stderr and "Traceback" not in bad.stderr
 
 
+@pytest.mark.slow
 def test_show_paces_the_run_at_the_requested_speed(tmp_path):
     from pure_courses.view.show import ShowObserver
 
@@ -103,6 +106,7 @@ def test_show_paces_the_run_at_the_requested_speed(tmp_path):
     assert show.paints >= 20
 
 
+@pytest.mark.slow
 def test_show_without_a_display_is_one_line(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     proc = cli("run", "hallway-forward", "--show", cwd=tmp_path, env=env, check=False)
@@ -110,6 +114,7 @@ def test_show_without_a_display_is_one_line(tmp_path):
     assert errors(proc) == ["--show: no display (write a video instead: --video FILE.mp4)"]
 
 
+@pytest.mark.slow
 def test_end_snapshot_puts_the_card_beside_the_whole_trajectory(tmp_path):
     proc = cli("run", "slalom", "--snapshot", "t=end:end.png", "--json", "-", cwd=tmp_path)
     card = json.loads(proc.stdout)  # --json -: the card on stdout, the readable one on stderr
@@ -128,6 +133,7 @@ def test_end_snapshot_puts_the_card_beside_the_whole_trajectory(tmp_path):
     assert rows.max() - rows.min() > 0.6 * h, "from the start to the goal"
 
 
+@pytest.mark.slow
 def test_practice_video_per_attempt_and_replay_video(tmp_path):
     (tmp_path / "keys.yaml").write_text("[{t: 0.3, down: w}, {t: 1.5, up: w}]\n")
     cli("practice", "hallway-forward", "--headless", "--key-script", "keys.yaml",
