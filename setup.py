@@ -5,8 +5,11 @@ The modules in :data:`COMPILED` (the physics, controller, rider, world and loop 
 some classes' attributes as C doubles), which Python
 imports in place of the sources. Nothing else changes: the sources stay the reference, and
 ``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
-or was built from another version of its source. Set ``PURE_COURSES_NO_COMPILE=1`` to install
-without compiling; if compiling fails (no C compiler), the install goes on in pure Python.
+or was built from another version of its source. ``PURE_COURSES_PURE_PYTHON=1``, the one switch
+for "run from the sources", also installs without compiling (``PURE_COURSES_NO_COMPILE=1``, its
+older name, still works); if compiling fails (no C compiler), the install goes on in pure Python.
+The generated C goes to ``build/cython/``; the extension modules themselves sit beside their
+sources (an editable install imports them from there; they are git-ignored).
 """
 
 from __future__ import annotations
@@ -33,13 +36,13 @@ COMPILED = [
     "pure_courses.control.schemes",
     "pure_courses.control.sensors",
     "pure_courses.control.spin",
-    "pure_courses.rider.torso",
-    "pure_courses.rider.perception",
-    "pure_courses.rider.route",
-    "pure_courses.rider.scripted",
-    "pure_courses.closed_loop",
+    "pure_courses.body.torso",
+    "pure_courses.loop.perception",
+    "pure_courses.policies.route",
+    "pure_courses.policies.scripted",
+    "pure_courses.loop.closed_loop",
     "pure_courses.world",
-    "pure_courses.sim",
+    "pure_courses.loop.sim",
     "pure_courses.scoring",
 ]
 
@@ -107,7 +110,9 @@ class OptionalBuildExt(build_ext):
 
 
 def _extensions() -> list[Extension]:
-    if os.environ.get("PURE_COURSES_NO_COMPILE") == "1":
+    if os.environ.get("PURE_COURSES_PURE_PYTHON", "") not in ("", "0"):
+        return []
+    if os.environ.get("PURE_COURSES_NO_COMPILE") == "1":  # the older name of the same switch
         return []
     try:
         from Cython.Build import cythonize
@@ -118,6 +123,7 @@ def _extensions() -> list[Extension]:
         exts,
         language_level=3,
         quiet=True,
+        build_dir="build/cython",  # generated C outside the source folders
         compiler_directives={"binding": True, "embedsignature": True},
     )
 

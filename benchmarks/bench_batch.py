@@ -17,9 +17,10 @@ import tempfile
 import time
 
 from pure_courses.batch import execute, expand, run_batch, spec_from_options
+from pure_courses.body import load_profile
 from pure_courses.course import load_course
-from pure_courses.rider import load_profile, make_policy
-from pure_courses.sim import Simulation
+from pure_courses.loop.sim import Simulation
+from pure_courses.policies import make_policy
 
 
 def batch_rate(jobs: int) -> tuple[float, int, float]:

@@ -37,8 +37,8 @@ def main(argv: list[str] | None = None) -> int:
     from pure_courses.config.course import load_course
 
     import_ms = 1000.0 * (time.perf_counter() - start)
-    from pure_courses.rider.keyboard import load_key_script
-    from pure_courses.rider.profile import load_profile
+    from pure_courses.body.load import load_profile
+    from pure_courses.policies.keyboard import load_key_script
 
     rows = []
     for path in sorted((ROOT / "courses").glob("*.yaml")):

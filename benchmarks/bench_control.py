@@ -13,9 +13,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _util import fmt_us, hot_path, median_time
 
-from pure_courses.closed_loop import ClosedLoop, LoopConfig
+from pure_courses.body import load_profile
 from pure_courses.control import SensorConfig, SensorNoise
-from pure_courses.rider import load_profile
+from pure_courses.loop.closed_loop import ClosedLoop, LoopConfig
 
 
 def main() -> None:

@@ -33,8 +33,8 @@ from _util import hot_path
 
 from pure_courses.api import ScoreCard, load_course, load_profile
 from pure_courses.env import CourseEnv, _AgentRider
+from pure_courses.loop.sim import Simulation
 from pure_courses.scoring import ScoreKeeper
-from pure_courses.sim import Simulation
 
 
 def _clock() -> float:

@@ -22,16 +22,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _util import hot_path
 
+from pure_courses.body import nominal_profile
 from pure_courses.course import list_courses, load_course
-from pure_courses.rider import nominal_profile
-from pure_courses.rider.timeline import TimelinePolicy
-from pure_courses.sim import Simulation
+from pure_courses.loop.sim import Simulation
+from pure_courses.policies.timeline import TimelinePolicy
 from pure_courses.world import World
 
 
 def _policy(kind: str):
     if kind == "scripted":
-        from pure_courses.rider import make_policy  # arrives with the riders
+        from pure_courses.policies import make_policy  # arrives with the riders
 
         return make_policy("scripted")
     lean = math.radians(8.0)

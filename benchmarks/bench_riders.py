@@ -18,9 +18,10 @@ import math
 import statistics
 import time
 
+from pure_courses.body import load_profile
 from pure_courses.course import list_courses, load_course
-from pure_courses.rider import load_profile, make_policy
-from pure_courses.sim import Simulation
+from pure_courses.loop.sim import Simulation
+from pure_courses.policies import make_policy
 
 INFRACTIONS = ("tape_enter", "wall_contact", "projected_hit")
 

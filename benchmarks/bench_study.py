@@ -17,7 +17,7 @@ import math
 import statistics
 import time
 
-from pure_courses.rider import load_profile
+from pure_courses.body import load_profile
 from pure_courses.study.braking import BrakingProblem, StudyConfig, replay, run_study, solve_chain
 from pure_courses.study.report import METRICS, PUBLISHED, SCHEME_LABELS, comparison, trends
 

@@ -24,7 +24,7 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
 from _util import hot_path
 
-from pure_courses.rider import load_profile
+from pure_courses.body import load_profile
 from pure_courses.runner import build_simulation, resolve_course
 
 

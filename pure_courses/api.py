@@ -33,9 +33,9 @@ from pathlib import Path
 from typing import Any
 
 from pure_courses import scoring
+from pure_courses.body.profile import RiderProfile
 from pure_courses.course import Course, parse_course
 from pure_courses.errors import ConfigError, PureCoursesError
-from pure_courses.rider.profile import RiderProfile
 
 __all__ = [
     "ArgumentError",
@@ -130,13 +130,13 @@ def load_course(course: str | os.PathLike | Course | Mapping[str, Any]) -> Cours
 
 
 def load_profile(rider: str | os.PathLike | RiderProfile) -> RiderProfile:
-    """A :class:`~pure_courses.rider.RiderProfile` from a shipped name (``"mwcu-novice"``), a
+    """A :class:`~pure_courses.body.RiderProfile` from a shipped name (``"mwcu-novice"``), a
     YAML path, or a profile (returned as is).
 
     >>> load_profile("nominal").name
     'nominal'
     """
-    from pure_courses.rider import load_profile as _load
+    from pure_courses.body import load_profile as _load
 
     if isinstance(rider, RiderProfile):
         return rider
@@ -248,9 +248,9 @@ def run(
     ...
     pure_courses.api.ArgumentError: nu_q: unknown argument; sensitivities are nu, nu_p, nu_i, nu_z
     """
-    from pure_courses.rider import make_policy
+    from pure_courses.loop.sim import Simulation
+    from pure_courses.policies import make_policy
     from pure_courses.runner import load_policy_spec
-    from pure_courses.sim import Simulation
 
     sens = sensitivity_overrides(scheme, sensitivities)
     the_course = load_course(course)
@@ -274,7 +274,7 @@ def run(
     keeper = scoring.ScoreKeeper.for_simulation(sim, {"policy": name})
     sim.add_observer(keeper)
     if record is not None:
-        from pure_courses.rider.record import Recorder
+        from pure_courses.recording.record import Recorder
 
         sim.add_observer(Recorder(str(record)))
     sink = None
@@ -284,7 +284,7 @@ def run(
         sink = attach_rerun(sim, str(rerun), name=f"{the_course.name} · {profile.name} · {scheme}")
     snapshots = [snapshot] if isinstance(snapshot, str) else list(snapshot)
     if snapshots:
-        from pure_courses.view.render import snapshot_observer
+        from pure_courses.view.snapshot import snapshot_observer
 
         sim.add_observer(snapshot_observer(sim, snapshots))
     sim.run()

@@ -196,7 +196,8 @@ def check_size(spec: BatchSpec, max_runs: int = MAX_RUNS) -> int:
 def preflight(spec: BatchSpec, spec_file: str | None = None) -> None:
     """Load every rider profile and build the policy once, so a bad rider or policy is one line
     before the batch starts rather than an error row per run."""
-    from pure_courses.rider import load_profile, make_policy
+    from pure_courses.body import load_profile
+    from pure_courses.policies import make_policy
 
     riders, policy = (
         (f"{spec_file}: riders", f"{spec_file}: policy")
@@ -417,7 +418,7 @@ def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
             row["error"] += " | " + " ".join(traceback.format_exc().split()[-12:])[:300]
         return row
     sens = card.run.get("sensitivities", {})
-    from pure_courses.rider import load_profile
+    from pure_courses.body import load_profile
 
     rider = load_profile(run.rider)
     row.update(group=rider.group, experience=rider.experience)

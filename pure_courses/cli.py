@@ -104,7 +104,7 @@ def _run_list(args: argparse.Namespace) -> int:
         print("  " + printable(f"{course.name:<20} {course.description}"))
     riders = sorted(rider_models_dir().glob("*.yaml")) if rider_models_dir().is_dir() else []
     print(f"Rider profiles ({rider_models_dir()}):")
-    from pure_courses.rider import load_profile
+    from pure_courses.body import load_profile
 
     for path in riders:
         try:

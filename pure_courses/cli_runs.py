@@ -223,9 +223,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def _run(args: argparse.Namespace) -> int:
     from rich.console import Console
 
+    from pure_courses.body import load_profile
     from pure_courses.outputs import check_outputs, printable, run_outputs, write_text
     from pure_courses.report import print_card
-    from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, load_policy_spec, resolve_course
     from pure_courses.scoring import ScoreKeeper
 
@@ -243,7 +243,7 @@ def _run(args: argparse.Namespace) -> int:
     sim.add_observer(keeper)
     sink = None
     if args.record:
-        from pure_courses.rider.record import Recorder
+        from pure_courses.recording.record import Recorder
 
         sim.add_observer(Recorder(args.record))
     rerun_error = None
@@ -257,7 +257,7 @@ def _run(args: argparse.Namespace) -> int:
         except PureCoursesError as err:  # no viewer: the run goes on, reported after its card
             rerun_error = err
     if args.snapshot:
-        from pure_courses.view.render import snapshot_observer
+        from pure_courses.view.snapshot import snapshot_observer
 
         sim.add_observer(snapshot_observer(sim, args.snapshot))
     from pure_courses.view.options import attach_watchers

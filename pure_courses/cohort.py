@@ -7,7 +7,7 @@ profile an individual rides with: the shipped profile of the same group and expe
 (``rider_models/<ab|mwcu>-<novice|experienced>.yaml``: habits, rates, gains, sensitivities) with
 the individual's body put in (mass, height, sagittal ROM split forward/backward in the template's
 proportion, frontal range scaled alike, torso torque = strength; τ_p,ref derived) and the visual
-reaction time slowed with age (:func:`~pure_courses.rider.human.age_reaction_s`).
+reaction time slowed with age (:func:`~pure_courses.body.human.age_reaction_s`).
 
 Format::
 
@@ -27,9 +27,10 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from pure_courses.body.human import age_reaction_s, derive_braking
+from pure_courses.body.load import load_profile, parse_profile
+from pure_courses.body.profile import RiderProfile
 from pure_courses.errors import ConfigError, read_text
-from pure_courses.rider.human import age_reaction_s, derive_braking
-from pure_courses.rider.profile import RiderProfile, load_profile, parse_profile
 
 __all__ = [
     "Cohort",

@@ -1,6 +1,6 @@
 """A Gymnasium environment: learn a rider for a course (``gymnasium.make("pure_courses/Course-v0")``).
 
-The environment drives the project's own loop (:class:`~pure_courses.sim.Simulation`: torso
+The environment drives the project's own loop (:class:`~pure_courses.loop.sim.Simulation`: torso
 layer, sensors, hands-free controller, motors, dynamics, pymunk world, score keeper) with a rider
 policy whose decision is the agent's action; nothing of the physics is copied here.
 
@@ -12,7 +12,7 @@ Action
     a wrong shape or a non-finite value raises :class:`~pure_courses.api.ArgumentError`.
     One step is one rider decision: ``control_hz / rider_hz`` loop periods (10 ms).
 
-Observation (``float32``; of what the rider's :class:`~pure_courses.rider.Perception` holds at
+Observation (``float32``; of what the rider's :class:`~pure_courses.loop.perception.Perception` holds at
 the next decision, what a person could sense; body frame: x forward, y left; SI units; clipped to
 generous bounds no ride reaches)
     ====================  ======================================================================
@@ -91,11 +91,11 @@ from pure_courses.api import (
     load_profile,
     sensitivity_overrides,
 )
+from pure_courses.body.profile import RiderProfile
 from pure_courses.course import Course
-from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.profile import RiderProfile
-from pure_courses.rider.route import SAMPLE_SPACING_M, RiderRoute
-from pure_courses.sim import SimConfig, Simulation
+from pure_courses.loop.perception import Perception, Policy
+from pure_courses.loop.sim import SimConfig, Simulation
+from pure_courses.policies.route import SAMPLE_SPACING_M, RiderRoute
 
 __all__ = ["CourseEnv"]
 

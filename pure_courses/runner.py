@@ -7,12 +7,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from pure_courses.body import RiderProfile, load_profile
 from pure_courses.course import Course, load_course
 from pure_courses.errors import ConfigError, PureCoursesError
+from pure_courses.loop.sim import SimConfig, Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import RiderProfile, load_profile, make_policy
+from pure_courses.policies import make_policy
 from pure_courses.scoring import ScoreCard, ScoreKeeper
-from pure_courses.sim import SimConfig, Simulation
 
 __all__ = ["RunSpec", "build_simulation", "resolve_course", "run_once"]
 

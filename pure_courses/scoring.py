@@ -41,8 +41,8 @@ from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
+from pure_courses.body.profile import RiderProfile
 from pure_courses.course import Course
-from pure_courses.rider.profile import RiderProfile
 
 __all__ = ["STATUSES", "Infraction", "ScoreCard", "ScoreKeeper", "score_frames", "status_of"]
 
@@ -459,7 +459,7 @@ def score_frames(
     reason: str,
     completed: bool,
 ) -> ScoreCard:
-    """Score a sequence of frames (anything with the :class:`~pure_courses.sim.Frame` fields)."""
+    """Score a sequence of frames (anything with the :class:`~pure_courses.loop.sim.Frame` fields)."""
     keeper = ScoreKeeper(course, profile, ball_radius_m)
     for f in frames:
         keeper.on_frame(f)

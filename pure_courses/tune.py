@@ -19,10 +19,10 @@ from pathlib import Path
 
 import yaml
 
+from pure_courses.body import RiderProfile, load_profile, parse_profile
+from pure_courses.body.human import HumanSection
 from pure_courses.control.schemes import SchemeError, run_sensitivities
 from pure_courses.errors import PureCoursesError
-from pure_courses.rider import RiderProfile, load_profile, parse_profile
-from pure_courses.rider.human import HumanSection
 
 __all__ = ["DEFAULT_COURSES", "TuneResult", "mean_score", "tune", "with_tuned"]
 

@@ -17,9 +17,9 @@ import sys
 import pytest
 
 from pure_courses import _speedups
+from pure_courses.body import nominal_profile
 from pure_courses.course import load_course
 from pure_courses.paths import courses_dir
-from pure_courses.rider import nominal_profile
 from pure_courses.runner import build_simulation
 from pure_courses.scoring import ScoreKeeper
 

@@ -75,12 +75,12 @@ def test_no_compiled_modules_means_an_empty_status(tmp_path):
 
 _RUN = r"""
 import hashlib, json, sys
-import pure_courses.sim as sim_module
+import pure_courses.loop.sim as sim_module
 from pure_courses import _speedups
 from pure_courses.runner import build_simulation
 from pure_courses.course import load_course
 from pure_courses.paths import courses_dir
-from pure_courses.rider import nominal_profile
+from pure_courses.body import nominal_profile
 
 class Digest:
     def __init__(self):
@@ -124,9 +124,9 @@ def test_compiled_and_source_runs_give_identical_frames(course):
     compiled = _run(course, pure=False)
     source = _run(course, pure=True)
     # The install's compiled modules are really the ones running, and forcing the sources works.
-    assert "pure_courses.sim" in compiled["compiled"]
+    assert "pure_courses.loop.sim" in compiled["compiled"]
     assert compiled["file"].endswith(SUFFIX)
-    assert source["compiled"] == [] and source["file"].endswith("sim.py")
+    assert source["compiled"] == [] and source["file"].endswith("loop/sim.py")
     # Bit for bit the same run: every frame, the end, the place.
     assert compiled == {**source, "file": compiled["file"], "compiled": compiled["compiled"]}
     assert compiled["reason"] in ("goal", "stopped")

@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from pure_courses.body.profile import RiderProfile
 from pure_courses.model.params import BallbotParams
-from pure_courses.rider.profile import RiderProfile
 
 __all__ = ["TorsoLayer", "TorsoParams"]
 

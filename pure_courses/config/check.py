@@ -34,7 +34,7 @@ class Checked:
 def detect_kind(data: Any) -> str | None:
     """The file kind ``data`` looks like, or None when it cannot be told."""
     from pure_courses.config.policy import POLICY_MODELS
-    from pure_courses.rider.record import RECORDING_FORMAT
+    from pure_courses.recording.record import RECORDING_FORMAT
 
     if isinstance(data, list):
         return "keys"
@@ -84,15 +84,15 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
 
         return load_course(path).name
     if kind == "profile":
-        from pure_courses.rider.profile import load_profile
+        from pure_courses.body.load import load_profile
 
         return load_profile(path).name
     if kind == "keys":
-        from pure_courses.rider.keyboard import load_key_script
+        from pure_courses.policies.keyboard import load_key_script
 
         return f"{len(load_key_script(path))} key events"
     if kind == "policy":
-        from pure_courses.rider import make_policy
+        from pure_courses.policies import make_policy
         from pure_courses.runner import load_policy_spec
 
         name, options = load_policy_spec(str(path))
@@ -109,8 +109,8 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
         return "drivetrain"
     if kind == "batch":
         from pure_courses.batch import expand, load_batch_spec
+        from pure_courses.body.load import load_profile
         from pure_courses.config.course import load_course
-        from pure_courses.rider.profile import load_profile
 
         spec = load_batch_spec(path)
         doc = read_document(path, "a batch spec")
@@ -128,7 +128,7 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
                     tail = f" (line {line})" if line else ""
                     raise ConfigError(str(path), where, f"{err}{tail}") from None
         return f"{len(expand(spec))} runs"
-    from pure_courses.rider.record import load_recording
+    from pure_courses.recording.record import load_recording
 
     rec = load_recording(path)
     rec.course(), rec.profile(), rec.config()
@@ -141,7 +141,7 @@ def check_file(path: str | Path, kind: str | None = None) -> Checked:
     try:
         if kind is None:
             if str(path).endswith(".gz") or str(path).endswith(".json"):
-                from pure_courses.rider.record import _read_document
+                from pure_courses.recording.file import _read_document
 
                 try:
                     doc = _read_document(path)

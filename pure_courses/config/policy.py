@@ -76,7 +76,7 @@ def _unit(name: str) -> str:
 
 def _scripted_options() -> type[Section]:
     """The scripted rider's options: its cruise speed and every named gain (same names)."""
-    from pure_courses.rider.scripted import ScriptedGains
+    from pure_courses.policies.scripted import ScriptedGains
 
     fields: dict[str, Any] = {
         "name": (Literal["scripted"], field("Policy name.")),

@@ -1,7 +1,7 @@
 """The rider profile file (SPEC.md §6.1) as pydantic models: one class per section.
 
 The file uses degrees (``*_deg``, ``*_deg_s``); :meth:`ProfileFile.build` returns the SI
-:class:`~pure_courses.rider.profile.RiderProfile`. To add a section: declare a :class:`Section`
+:class:`~pure_courses.body.profile.RiderProfile`. To add a section: declare a :class:`Section`
 subclass with its numbers (unit, range, description), add it as a field of
 :class:`ProfileFile` (with a default if older files lack it) and read it in ``build``.
 """
@@ -13,9 +13,8 @@ from typing import ClassVar, Literal
 
 from pydantic import create_model, model_validator
 
-from pure_courses.config.base import Section, fault, field, format_number, number, text
-from pure_courses.rider.human import FIELD_RANGES, HumanSection
-from pure_courses.rider.profile import (
+from pure_courses.body.human import FIELD_RANGES, HumanSection
+from pure_courses.body.profile import (
     DEFAULT_SOFT_LIMIT_STIFFNESS_NM_PER_RAD,
     DEFAULT_TWIST_TIME_CONSTANT_S,
     Neuromuscular,
@@ -25,6 +24,7 @@ from pure_courses.rider.profile import (
     TorsoCapability,
     derived_tau_p_ref_nm,
 )
+from pure_courses.config.base import Section, fault, field, format_number, number, text
 
 __all__ = [
     "HumanFile",
@@ -139,12 +139,12 @@ class _HumanBase(Section):
         return HumanSection(overrides, tuned)
 
 
-# One field per HumanBraking parameter, with the unit and interval rider/human.py declares.
+# One field per HumanBraking parameter, with the unit and interval body/human.py declares.
 HumanFile = create_model(
     "HumanFile",
     __base__=_HumanBase,
     __doc__="Human braking behaviour: overrides of the parameters derived from group and "
-    "experience (rider/human.py), and tuned sensitivities.",
+    "experience (body/human.py), and tuned sensitivities.",
     **{
         name: (
             float | None,

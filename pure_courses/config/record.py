@@ -55,7 +55,7 @@ class SensorsFile(Section):
 
 
 class SimConfigFile(Section):
-    """Rates and switches of a run (:class:`~pure_courses.sim.SimConfig`)."""
+    """Rates and switches of a run (:class:`~pure_courses.loop.sim.SimConfig`)."""
 
     control_hz: float = number("Hz", "Control, world and frame rate, Hz.", 200.0, ge=10, le=5000)
     rider_hz: float = number("Hz", "Policy decision rate, Hz.", 100.0, ge=1.0, le=5000.0)

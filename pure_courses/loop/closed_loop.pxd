@@ -1,9 +1,9 @@
-# Typed attributes for the compiled build (Cython reads this beside closed_loop.py; Python ignores
+# Typed attributes for the compiled build (Cython reads this beside loop/closed_loop.py; Python ignores
 # it). The components' own .pxd files make their attributes C-level reads here.
 from pure_courses.control.balance cimport BalancePlane
 from pure_courses.control.sensors cimport Sensors
 from pure_courses.control.spin cimport SpinControl
-from pure_courses.rider.torso cimport TorsoLayer
+from pure_courses.body.torso cimport TorsoLayer
 
 
 cdef class ClosedLoop:

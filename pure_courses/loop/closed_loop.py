@@ -16,6 +16,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from pure_courses.body.profile import RiderProfile
+from pure_courses.body.torso import TorsoLayer, TorsoParams
 from pure_courses.control.balance import BalancePlane, PIConfig
 from pure_courses.control.lqr import CONTROL_DT_S, BalanceDesign, YawDesign, nominal_designs
 from pure_courses.control.schemes import Scheme, scheme_from_values
@@ -23,8 +25,6 @@ from pure_courses.control.sensors import SensorConfig, Sensors
 from pure_courses.control.spin import SpinControl
 from pure_courses.model import OmniwheelMap, PlanarModel, YawModel, body_to_world, params_for_rider
 from pure_courses.model.params import BallbotParams
-from pure_courses.rider.profile import RiderProfile
-from pure_courses.rider.torso import TorsoLayer, TorsoParams
 
 __all__ = ["ClosedLoop", "LoopConfig"]
 

@@ -1,5 +1,5 @@
-# Typed attributes for the compiled build (Cython reads this beside sim.py; Python ignores it).
-from pure_courses.closed_loop cimport ClosedLoop
+# Typed attributes for the compiled build (Cython reads this beside loop/sim.py; Python ignores it).
+from pure_courses.loop.closed_loop cimport ClosedLoop
 
 
 cdef class Simulation:

@@ -24,13 +24,13 @@ import math
 import random
 from dataclasses import dataclass, field
 
-from pure_courses.closed_loop import ClosedLoop, LoopConfig
+from pure_courses.body.profile import RiderProfile
 from pure_courses.control.balance import PIConfig
 from pure_courses.control.schemes import Scheme
 from pure_courses.control.sensors import SensorConfig
 from pure_courses.course import Course
-from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.profile import RiderProfile
+from pure_courses.loop.closed_loop import ClosedLoop, LoopConfig
+from pure_courses.loop.perception import Perception, Policy
 from pure_courses.world import Event, World
 
 __all__ = ["Frame", "RunResult", "SimConfig", "Simulation"]
@@ -135,8 +135,8 @@ class Simulation:
     --------
     >>> from pure_courses.course import load_course
     >>> from pure_courses.paths import courses_dir
-    >>> from pure_courses.rider import nominal_profile
-    >>> from pure_courses.rider.timeline import TimelinePolicy
+    >>> from pure_courses.body import nominal_profile
+    >>> from pure_courses.policies.timeline import TimelinePolicy
     >>> sim = Simulation(load_course(courses_dir() / "hallway-forward.yaml"), nominal_profile(),
     ...                  TimelinePolicy([(0.0, 0.0, 0.0, 0.0)]))
     >>> result = sim.run(max_time=1.0)

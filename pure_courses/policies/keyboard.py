@@ -36,7 +36,7 @@ from typing import Any
 from pure_courses.config.kinds import read_document
 from pure_courses.config.reader import Document
 from pure_courses.errors import ConfigError, PureCoursesError
-from pure_courses.rider.perception import Perception, Policy
+from pure_courses.loop.perception import Perception, Policy
 
 __all__ = [
     "KEY_AXES",

@@ -12,17 +12,17 @@ import importlib
 from collections.abc import Callable
 
 from pure_courses.errors import PureCoursesError
-from pure_courses.rider.perception import Policy
+from pure_courses.loop.perception import Policy
 
 __all__ = ["POLICIES", "make_policy", "policy_names", "register_policy"]
 
 Factory = Callable[..., Policy]
 
 POLICIES: dict[str, str | Factory] = {
-    "timeline": "pure_courses.rider.timeline:TimelinePolicy",
-    "scripted": "pure_courses.rider.scripted:ScriptedPolicy",
-    "keyboard": "pure_courses.rider.keyboard:KeyboardPolicy",
-    "replay": "pure_courses.rider.replay:ReplayPolicy",
+    "timeline": "pure_courses.policies.timeline:TimelinePolicy",
+    "scripted": "pure_courses.policies.scripted:ScriptedPolicy",
+    "keyboard": "pure_courses.policies.keyboard:KeyboardPolicy",
+    "replay": "pure_courses.recording.replay:ReplayPolicy",
 }
 
 

@@ -6,7 +6,7 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
 :class:`ScriptedGains`:
 
 * **Route** — the course route with its corners rounded by the largest fillet the free space
-  allows (:class:`~pure_courses.rider.route.RiderRoute`); ``s`` is the arc length along it and
+  allows (:class:`~pure_courses.policies.route.RiderRoute`); ``s`` is the arc length along it and
   ``e`` the cross-track error (positive to the left of travel).
 * **Speed plan** ``v_plan(s) = min(v_cruise, v_curve, v_clear)`` with the curve limit
   ``v_curve = min(sqrt(a_lat R), omega_max R)`` (``omega_max`` also kept to half of what the
@@ -34,10 +34,10 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
   the twist range. ``hold``: the start heading is kept and the route is ridden sideways.
 * **Gap acceptance** for projected obstacles, on tracks at any angle to the route: at reset,
   from each obstacle's known track, speed and phase, the route is cut into stretches of
-  :data:`~pure_courses.rider.route.STRETCH_M` where the obstacle's shape grown by the footprint
+  :data:`~pure_courses.policies.route.STRETCH_M` where the obstacle's shape grown by the footprint
   and ``gap_margin`` can cover the device centre, each with *when* it does over one period;
   stretches closer than ``merge_gap`` (no room to wait between them) form one region
-  (:func:`~pure_courses.rider.route.crossing_regions`). Within ``commit_distance`` of a region
+  (:func:`~pure_courses.policies.route.crossing_regions`). Within ``commit_distance`` of a region
   the rider commits only if, leaving now, every stretch stays free from the earliest time it
   could get there (no dead time, ``gap_fast_accel`` to cruise) to the latest it could be off it
   (a dead time, then ``gap_accel`` to ``gap_slow_factor`` x the planned speed), with
@@ -51,7 +51,7 @@ the projected obstacles), deciding a desired torso lean and twist at 100 Hz; the
   the stopping distance ``v^2 / (2 a_abort)`` plus a margin before the light has turned red (a
   scheme that cannot reach the threshold in the lane), the rider brakes the same way anyway
   rather than leave the lane. This is the idealised rider (``braking="ideal"``); by default
-  the braking test is ridden by the human braking model of :mod:`pure_courses.rider.human`
+  the braking test is ridden by the human braking model of :mod:`pure_courses.body.human`
   (reaction time, self-selected acceleration, a share of the range).
 
 During the first :data:`SETTLE_S` the rider sits upright (the seat tares its load cell then).
@@ -62,8 +62,9 @@ Examples
 --------
 >>> from pure_courses.course import load_course
 >>> from pure_courses.paths import courses_dir
->>> from pure_courses.rider import make_policy, nominal_profile
->>> from pure_courses.sim import Simulation
+>>> from pure_courses.body import nominal_profile
+>>> from pure_courses.policies import make_policy
+>>> from pure_courses.loop.sim import Simulation
 >>> sim = Simulation(load_course(courses_dir() / "turn-left-0.9.yaml"), nominal_profile(),
 ...                  make_policy("scripted"))
 >>> result = sim.run()
@@ -79,10 +80,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from pure_courses.rider.human import human_brake_lean, start_human_braking
-from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.profile import RiderProfile
-from pure_courses.rider.route import CrossingRegion, RiderRoute, crossing_regions
+from pure_courses.body.human import human_brake_lean, start_human_braking
+from pure_courses.body.profile import RiderProfile
+from pure_courses.loop.perception import Perception, Policy
+from pure_courses.policies.route import CrossingRegion, RiderRoute, crossing_regions
 
 __all__ = ["ScriptedGains", "ScriptedPolicy"]
 
@@ -158,7 +159,7 @@ class ScriptedPolicy(Policy):
     gains : ScriptedGains, optional
         Overrides the default gains.
     braking : {"human", "ideal"}
-        On the braking test: the human braking model (:mod:`pure_courses.rider.human`,
+        On the braking test: the human braking model (:mod:`pure_courses.body.human`,
         default) or the idealised rider (no reaction time, full backward lean).
     **overrides
         Single gains by name, e.g. ``ScriptedPolicy(a_plan_mps2=0.2)``.

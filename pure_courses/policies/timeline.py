@@ -5,7 +5,7 @@ from __future__ import annotations
 import bisect
 from collections.abc import Sequence
 
-from pure_courses.rider.perception import Perception, Policy
+from pure_courses.loop.perception import Perception, Policy
 
 __all__ = ["TimelinePolicy"]
 

@@ -1,11 +1,11 @@
 """The replay rider (SPEC.md §6.3): plays a recorded target timeline back at the same ticks.
 
 Each decision of the recorded run is stored with the control step it was taken at
-(:mod:`pure_courses.rider.record`). The replay policy counts its own decisions — the simulation
+(:mod:`pure_courses.recording.record`). The replay policy counts its own decisions — the simulation
 asks it at every rider tick, ``rider_every`` control steps apart, from step 0 — and returns the
 recorded target of the latest recorded step at or before the current one (a zero-order hold, so a
 sparse timeline works too); after the last entry the last target holds. With the same course,
-profile, scheme, seed and package version (:func:`~pure_courses.rider.record.
+profile, scheme, seed and package version (:func:`~pure_courses.recording.record.
 simulation_from_recording`) the run is reproduced exactly.
 """
 
@@ -14,8 +14,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from pure_courses.rider.perception import Perception, Policy
-from pure_courses.rider.record import Recording, load_recording
+from pure_courses.loop.perception import Perception, Policy
+from pure_courses.recording.file import Recording, load_recording
 
 __all__ = ["ReplayPolicy"]
 

@@ -55,11 +55,11 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
+from pure_courses.body import RiderProfile, load_profile
 from pure_courses.control import BalancePlane, PIConfig, make_scheme, nominal_designs
 from pure_courses.control.lqr import BalanceDesign
 from pure_courses.model import OmniwheelMap, PlanarModel, params_for_rider
 from pure_courses.model.params import BallbotParams
-from pure_courses.rider import RiderProfile, load_profile
 from pure_courses.study.options import DEFAULT_GRID, STUDY_SCHEMES, StudyError
 from pure_courses.study.symbolic import closed_loop_functions
 

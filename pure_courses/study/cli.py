@@ -196,7 +196,7 @@ def run_braking(args: argparse.Namespace) -> int:
     schemes = parse_schemes(args.schemes)
     grid = parse_grid(args.grid)
     _check_options(args)
-    from pure_courses.rider import load_profile
+    from pure_courses.body import load_profile
 
     profile = load_profile(args.rider)
     from pure_courses.outputs import OutputPath, check_outputs

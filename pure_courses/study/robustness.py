@@ -46,8 +46,8 @@ def ride_generated(task: tuple[str, int, str, str]) -> dict[str, Any]:
     """Generate the course of ``(family, seed)`` and ride it with ``(rider, scheme)``: one row.
 
     A run that raises is a row with status ``error`` (the study goes on)."""
+    from pure_courses.body import load_profile
     from pure_courses.course.generate import generated_course
-    from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation
     from pure_courses.scoring import ScoreKeeper
 
@@ -260,10 +260,10 @@ def add_parser(sub) -> None:
 def _run(args) -> int:
     import sys
 
+    from pure_courses.body import load_profile
     from pure_courses.control.schemes import scheme_names
     from pure_courses.course.generate import families
     from pure_courses.errors import PureCoursesError
-    from pure_courses.rider import load_profile
 
     if args.count < 1:
         raise PureCoursesError(f"--count: expected a whole number >= 1, got {args.count}")

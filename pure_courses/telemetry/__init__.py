@@ -1,7 +1,7 @@
 """Telemetry: runs to Rerun (SPEC.md §11) — a sink on the loop's frames, a blueprint, properties.
 
 * :func:`attach_rerun` / :class:`RerunSink` (:mod:`~pure_courses.telemetry.rerun`): record a
-  :class:`~pure_courses.sim.Simulation` to ``PATH.rrd``, a spawned viewer (``spawn``, bound to
+  :class:`~pure_courses.loop.sim.Simulation` to ``PATH.rrd``, a spawned viewer (``spawn``, bound to
   127.0.0.1) or a running one (``connect[=ADDR]``).
 * :mod:`~pure_courses.telemetry.entities`: entity paths and the ``sim_time`` timeline.
 * :mod:`~pure_courses.telemetry.blueprint`: the default layout (map fitted to the course, score

@@ -219,7 +219,7 @@ def run_replay(args: argparse.Namespace) -> int:
 
 def _replay_recording(path: Path, args: argparse.Namespace) -> int:
     from pure_courses.outputs import check_outputs, run_outputs, write_text
-    from pure_courses.rider.record import (
+    from pure_courses.recording.record import (
         load_recording,
         replay_score_keeper,
         simulation_from_recording,

@@ -26,7 +26,7 @@ FIELDS = (
     *("lean_target_f", "lean_target_l", "twist_target", "tau_R_f", "tau_R_l", "tau_p_f", "tau_p_l"),
     *("tau_f", "tau_l", "tau_z", "m1", "m2", "m3", "f_wall_f", "f_wall_l"),
 )
-"""What a frame contributes to a send (SI units, as in :class:`~pure_courses.sim.Frame`)."""
+"""What a frame contributes to a send (SI units, as in :class:`~pure_courses.loop.sim.Frame`)."""
 
 COLUMN = {name: i for i, name in enumerate(FIELDS)}
 """Column of each field in a send's array."""

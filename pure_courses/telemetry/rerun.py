@@ -1,6 +1,6 @@
 """Rerun sink: a run's frames to an ``.rrd`` file or a viewer (SPEC.md §11).
 
-:class:`RerunSink` is an observer of :class:`~pure_courses.sim.Simulation`, written on the
+:class:`RerunSink` is an observer of :class:`~pure_courses.loop.sim.Simulation`, written on the
 documented API of rerun-sdk only. When it is attached it opens its own ``rr.RecordingStream``
 (never the global one), saves it to a file (``rec.save``) or streams it to a viewer
 (``rec.connect_grpc``), with the default blueprint (:mod:`~pure_courses.telemetry.blueprint`),

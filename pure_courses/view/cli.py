@@ -105,8 +105,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run_practice(args: argparse.Namespace) -> int:
     """Build the simulation with the keyboard rider and ride it; 0 when the ride ends."""
+    from pure_courses.body import load_profile
     from pure_courses.cli_runs import sensitivities_from
-    from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, resolve_course
     from pure_courses.view.practice import NO_DISPLAY, PracticeSession, display_available
     from pure_courses.view.snapshot import parse_snapshot_spec
@@ -142,7 +142,7 @@ def run_practice(args: argparse.Namespace) -> int:
     )
     # After the session's score keeper, so the card is ready when these see the run end.
     if args.record:
-        from pure_courses.rider.record import Recorder
+        from pure_courses.recording.record import Recorder
 
         recorder = Recorder(args.record)
         sim.add_observer(recorder)

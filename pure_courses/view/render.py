@@ -25,12 +25,12 @@ from typing import TYPE_CHECKING, Any
 
 import pygame
 
+from pure_courses.body.profile import RiderProfile
 from pure_courses.course import Course
-from pure_courses.rider.profile import RiderProfile
 from pure_courses.view.camera import Camera
 
 if TYPE_CHECKING:
-    from pure_courses.sim import Frame
+    from pure_courses.loop.sim import Frame
 
 __all__ = [
     "DEVICE",
@@ -42,7 +42,6 @@ __all__ = [
     "HudState",
     "Renderer",
     "save_png",
-    "snapshot_observer",
 ]
 
 SIZE_PX = (1280, 720)
@@ -130,7 +129,7 @@ class HudState:
 
     @classmethod
     def from_sim(cls, sim: Any, **kw: Any) -> HudState:
-        """The HUD state of a :class:`~pure_courses.sim.Simulation` (scheme, sensitivities)."""
+        """The HUD state of a :class:`~pure_courses.loop.sim.Simulation` (scheme, sensitivities)."""
         return cls(
             scheme=sim.loop.scheme_name,
             sensitivities=dict(sim.loop.sensitivities()),
@@ -794,14 +793,3 @@ def _banner(surface, font, text: str, midpoint) -> None:
     shade.fill((*PANEL, 220))
     surface.blit(shade, box)
     surface.blit(label, label.get_rect(center=midpoint))
-
-
-def snapshot_observer(sim: Any, specs, size: tuple[int, int] = SIZE_PX):
-    """A :class:`~pure_courses.view.snapshot.SnapshotObserver` for ``sim`` from
-    ``t=SECONDS:PATH`` / ``t=end:PATH`` strings (``run --snapshot``); add it with
-    ``sim.add_observer`` before ``sim.run()``."""
-    from pure_courses.view.snapshot import SnapshotObserver
-
-    observer = SnapshotObserver(specs, size)
-    observer.on_start(sim)
-    return observer

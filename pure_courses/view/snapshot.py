@@ -17,7 +17,7 @@ from typing import Any
 
 from pure_courses.errors import PureCoursesError
 
-__all__ = ["SnapshotObserver", "SnapshotRequest", "due", "parse_snapshot_spec"]
+__all__ = ["SnapshotObserver", "SnapshotRequest", "due", "parse_snapshot_spec", "snapshot_observer"]
 
 _EPS_S = 1e-9
 
@@ -153,3 +153,11 @@ class SnapshotObserver:
             return
         hud = HudState.from_sim(self._sim)
         self.saved.append(self.renderer.snapshot(request.path, hud=hud))
+
+
+def snapshot_observer(sim: Any, specs, size: tuple[int, int] | None = None) -> SnapshotObserver:
+    """A :class:`SnapshotObserver` for ``sim`` from ``t=SECONDS:PATH`` / ``t=end:PATH`` strings
+    (``run --snapshot``); add it with ``sim.add_observer`` before ``sim.run()``."""
+    observer = SnapshotObserver(specs, size)
+    observer.on_start(sim)
+    return observer

@@ -312,10 +312,11 @@ def test_aliased_walls_cannot_expand_to_a_million_segments(tmp_path, capsys) -> 
 
 @pytest.fixture(scope="module")
 def recording_doc(tmp_path_factory) -> dict:
+    from pure_courses.body import load_profile
     from pure_courses.course import load_course
-    from pure_courses.rider import load_profile, make_policy
-    from pure_courses.rider.record import Recorder
-    from pure_courses.sim import Simulation
+    from pure_courses.loop.sim import Simulation
+    from pure_courses.policies import make_policy
+    from pure_courses.recording.record import Recorder
 
     path = tmp_path_factory.mktemp("rec") / "run.json"
     course = load_course(ROOT / "courses" / "hallway-forward.yaml")

@@ -167,8 +167,8 @@ def _validate(path: Path, kind: str):
 def _run_briefly(path: Path, kind: str) -> None:
     """Ride what validate accepted for 1.5 simulated seconds; the card must be strict JSON."""
     from pure_courses.batch import expand, load_batch_spec
+    from pure_courses.body import load_profile
     from pure_courses.course import load_course
-    from pure_courses.rider import load_profile
     from pure_courses.runner import build_simulation, load_policy_spec, resolve_course
     from pure_courses.scoring import ScoreKeeper
 
@@ -243,10 +243,11 @@ def test_what_validate_accepts_runs(kind: str, tmp_path_factory) -> None:
 
 
 def _record(path: Path, seconds: float) -> dict:
+    from pure_courses.body import load_profile
     from pure_courses.course import load_course
-    from pure_courses.rider import load_profile, make_policy
-    from pure_courses.rider.record import Recorder
-    from pure_courses.sim import Simulation
+    from pure_courses.loop.sim import Simulation
+    from pure_courses.policies import make_policy
+    from pure_courses.recording.record import Recorder
 
     course = load_course(ROOT / "courses" / "hallway-forward.yaml")
     sim = Simulation(course, load_profile("nominal"), make_policy("scripted"))
@@ -257,7 +258,7 @@ def _record(path: Path, seconds: float) -> dict:
 
 @pytest.mark.filterwarnings("ignore:.*recorded with pure-courses")  # a mutated package_version
 def test_mutated_recordings_are_refused_or_replay(tmp_path_factory) -> None:
-    from pure_courses.rider.record import simulation_from_recording
+    from pure_courses.recording.record import simulation_from_recording
 
     tmp = tmp_path_factory.mktemp("fuzz-record")
     doc = _record(tmp / "seed.json", 0.1)
@@ -286,10 +287,11 @@ def test_mutated_recordings_are_refused_or_replay(tmp_path_factory) -> None:
 
 def test_a_recording_mutated_is_refused_or_replays(tmp_path) -> None:
     """Record 1 s of a run, then corrupt fields of the file: one line, or a clean replay."""
+    from pure_courses.body import load_profile
     from pure_courses.course import load_course
-    from pure_courses.rider import load_profile, make_policy
-    from pure_courses.rider.record import Recorder, simulation_from_recording
-    from pure_courses.sim import Simulation
+    from pure_courses.loop.sim import Simulation
+    from pure_courses.policies import make_policy
+    from pure_courses.recording.record import Recorder, simulation_from_recording
 
     course = load_course(ROOT / "courses" / "hallway-forward.yaml")
     sim = Simulation(course, load_profile("nominal"), make_policy("scripted"))

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from pure_courses.closed_loop import ClosedLoop, LoopConfig
-from pure_courses.rider import load_profile
+from pure_courses.body import load_profile
+from pure_courses.loop.closed_loop import ClosedLoop, LoopConfig
 
 DT = 0.005
 

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
-from pure_courses.closed_loop import LoopConfig
+from pure_courses.body import load_profile
 from pure_courses.control import PIConfig, design_balance, design_yaw, make_scheme
 from pure_courses.control.balance import BalancePlane
 from pure_courses.control.lqr import BalanceWeights, discretize
+from pure_courses.loop.closed_loop import LoopConfig
 from pure_courses.model import PlanarModel, params_for_rider
-from pure_courses.rider import load_profile
 
 from .conftest import ride
 
@@ -73,7 +73,7 @@ def test_closed_loop_stable_for_every_rider_on_the_grid(pi_on):
 def test_closed_loop_matrix_predicts_the_nonlinear_loop():
     """The linear analysis above describes the implementation: same first steps from a tilt."""
     prof = load_profile("nominal")
-    from pure_courses.closed_loop import ClosedLoop
+    from pure_courses.loop.closed_loop import ClosedLoop
 
     cfg = LoopConfig(friction=False, pi=PIConfig(enabled=True))
     loop = ClosedLoop(prof, "baseline", config=cfg)

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from pure_courses.closed_loop import LoopConfig
 from pure_courses.control import PIConfig, SchemeError, make_scheme, scheme_names
+from pure_courses.loop.closed_loop import LoopConfig
 
 from .conftest import deg, ride
 

@@ -5,10 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from pure_courses.closed_loop import ClosedLoop, LoopConfig
+from pure_courses.body import load_profile
 from pure_courses.control import SensorConfig, SensorNoise
 from pure_courses.control.sensors import Biquad
-from pure_courses.rider import load_profile
+from pure_courses.loop.closed_loop import ClosedLoop, LoopConfig
 
 from .conftest import deg, ride
 

@@ -117,7 +117,7 @@ def test_crossing_tracks_meet_the_route_at_the_asked_angle(angle):
 
 
 def test_shallow_tracks_run_beside_the_route_out_of_reach():
-    from pure_courses.rider.route import RiderRoute, segment_distances
+    from pure_courses.policies.route import RiderRoute, segment_distances
 
     for seed in range(8):
         course = generated_course("crossing", seed, angle_deg=8.0, obstacles=2)
@@ -135,7 +135,7 @@ def test_every_swept_stretch_has_a_long_free_window(family):
     """Passable by construction: each region of route an obstacle sweeps (its shape grown by
     the footprint and the rider's margin) is left free, at some time of the cycle, for longer
     than crossing it from rest at 0.6 m/s would take."""
-    from pure_courses.rider.route import RiderRoute, crossing_regions
+    from pure_courses.policies.route import RiderRoute, crossing_regions
 
     checked = 0
     for seed in range(15):

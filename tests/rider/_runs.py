@@ -6,10 +6,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from pure_courses.body import RiderProfile, load_profile
 from pure_courses.course import Course, load_course
+from pure_courses.loop.perception import Policy
+from pure_courses.loop.sim import RunResult, Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import Policy, RiderProfile, load_profile
-from pure_courses.sim import RunResult, Simulation
 
 INFRACTION_EVENTS = ("tape_enter", "wall_contact", "projected_hit")
 

@@ -7,11 +7,11 @@ import statistics
 
 import pytest
 
+from pure_courses.body import load_profile, parse_profile
+from pure_courses.body.human import NOVICE_RULES, HumanBraking, derive_braking
 from pure_courses.cohort import load_cohort
 from pure_courses.errors import ConfigError
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile, parse_profile
-from pure_courses.rider.human import NOVICE_RULES, HumanBraking, derive_braking
 from pure_courses.runner import build_simulation, resolve_course
 from pure_courses.scoring import ScoreKeeper
 
@@ -120,7 +120,7 @@ def test_novice_values_follow_the_stated_rules_not_a_fit():
 def test_reaction_time_varies_from_trial_to_trial_with_the_seed(pilots):
     from random import Random
 
-    from pure_courses.rider.human import BrakingRider, braking_for_profile
+    from pure_courses.body.human import BrakingRider, braking_for_profile
 
     p = pilots["ab"]
     draws = [BrakingRider(braking_for_profile(p), p, Random(s), 1.4).reaction_s for s in range(40)]

@@ -8,10 +8,11 @@ import math
 import numpy as np
 import pytest
 
+from pure_courses.body import load_profile
 from pure_courses.course import parse_course
 from pure_courses.errors import ConfigError, PureCoursesError
-from pure_courses.rider import load_profile, make_policy
-from pure_courses.rider.keyboard import (
+from pure_courses.policies import make_policy
+from pure_courses.policies.keyboard import (
     KEY_LEAN_FRACTION,
     KEY_TWIST_FRACTION,
     KeyboardPolicy,
@@ -166,7 +167,7 @@ def test_key_script_from_yaml_and_json_files(tmp_path):
 
 
 def test_restart_rewinds_the_key_script():
-    from pure_courses.sim import Simulation
+    from pure_courses.loop.sim import Simulation
 
     sim = Simulation(FLOOR, NOMINAL, KeyboardPolicy(hold("w")))
     first = sim.run(max_time=3.0)

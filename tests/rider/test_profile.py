@@ -13,9 +13,8 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-import pure_courses.rider.profile as profile_module
-from pure_courses.errors import ConfigError
-from pure_courses.rider import (
+import pure_courses.body.profile as profile_module
+from pure_courses.body import (
     RiderProfile,
     derived_tau_p_ref_nm,
     list_profiles,
@@ -25,6 +24,7 @@ from pure_courses.rider import (
     profile_from_text,
     rider_models_dir,
 )
+from pure_courses.errors import ConfigError
 
 MALFORMED = Path(__file__).parent / "malformed"
 REQUIRED_PROFILES = {

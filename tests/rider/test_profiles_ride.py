@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from pure_courses.rider import list_profiles, make_policy
+from pure_courses.body import list_profiles
+from pure_courses.policies import make_policy
 
 from ._runs import ride
 

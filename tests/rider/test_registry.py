@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 
 from pure_courses.errors import PureCoursesError
-from pure_courses.rider import registry
-from pure_courses.rider.perception import Policy
+from pure_courses.loop.perception import Policy
+from pure_courses.policies import registry
 
 SHIPPED = ["timeline", "scripted", "keyboard", "replay"]
 
@@ -32,14 +32,14 @@ def test_a_user_policy_registers_in_the_same_table(monkeypatch):
         def decide(self, p):
             return (0.0, 0.0, 0.0)
 
-    registry.register_policy("still-too", "pure_courses.rider.timeline:TimelinePolicy")
+    registry.register_policy("still-too", "pure_courses.policies.timeline:TimelinePolicy")
     assert registry.policy_names()[-2:] == ["still", "still-too"]
     assert isinstance(registry.make_policy("still"), Still)
     assert Still.name == "still"
     built = registry.make_policy("still-too", points=[(0.0, 0.1, 0.0, 0.0)])
     assert type(built).__name__ == "TimelinePolicy"
     with pytest.raises(ValueError, match="module:Class"):
-        registry.register_policy("bad", "pure_courses.rider.timeline.TimelinePolicy")
+        registry.register_policy("bad", "pure_courses.policies.timeline.TimelinePolicy")
 
 
 def test_an_unknown_name_lists_the_valid_ones():

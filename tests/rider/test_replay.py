@@ -9,20 +9,21 @@ import math
 import pytest
 
 import pure_courses
+from pure_courses.body import load_profile, parse_profile
 from pure_courses.control import SensorConfig, SensorNoise
 from pure_courses.course import load_course
 from pure_courses.errors import ConfigError
+from pure_courses.loop.sim import SimConfig, Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile, make_policy, parse_profile
-from pure_courses.rider.keyboard import KeyboardPolicy
-from pure_courses.rider.record import (
+from pure_courses.policies import make_policy
+from pure_courses.policies.keyboard import KeyboardPolicy
+from pure_courses.recording.record import (
     Recorder,
     load_recording,
     save_recording,
     simulation_from_recording,
 )
-from pure_courses.rider.replay import ReplayPolicy
-from pure_courses.sim import SimConfig, Simulation
+from pure_courses.recording.replay import ReplayPolicy
 
 
 class Frames:

@@ -4,11 +4,12 @@ import dataclasses
 
 import numpy as np
 
+from pure_courses.body import nominal_profile
 from pure_courses.course import load_course
+from pure_courses.loop.sim import Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import make_policy, nominal_profile
-from pure_courses.rider.record import Recorder, load_recording, simulation_from_recording
-from pure_courses.sim import Simulation
+from pure_courses.policies import make_policy
+from pure_courses.recording.record import Recorder, load_recording, simulation_from_recording
 
 
 class Positions:
@@ -56,7 +57,7 @@ def test_a_headless_practice_with_live_nu_changes_replays_bit_for_bit(tmp_path):
     """+/- pressed during a headless practice ride: the replay has the same frames and card."""
     import pygame
 
-    from pure_courses.rider.record import replay_score_keeper
+    from pure_courses.recording.record import replay_score_keeper
     from pure_courses.view.practice import PracticeSession
 
     pygame.display.init()

@@ -7,12 +7,18 @@ import importlib
 
 import pytest
 
-MODULES = ["route", "scripted", "keyboard", "replay", "record"]
+MODULES = [
+    "policies.route",
+    "policies.scripted",
+    "policies.keyboard",
+    "recording.replay",
+    "recording.record",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
-    module = importlib.import_module(f"pure_courses.rider.{name}")
+    module = importlib.import_module(f"pure_courses.{name}")
     result = doctest.testmod(module)
     assert result.attempted > 0
     assert result.failed == 0
@@ -20,7 +26,7 @@ def test_docstring_examples(name):
 
 @pytest.mark.parametrize("name", MODULES)
 def test_all_names_exist_and_are_documented(name):
-    module = importlib.import_module(f"pure_courses.rider.{name}")
+    module = importlib.import_module(f"pure_courses.{name}")
     assert module.__doc__
     for attr in module.__all__:
         obj = getattr(module, attr)
@@ -29,7 +35,7 @@ def test_all_names_exist_and_are_documented(name):
 
 
 def test_registry_builds_every_shipped_policy():
-    from pure_courses.rider import make_policy, policy_names
+    from pure_courses.policies import make_policy, policy_names
 
     make_policy("timeline", points=[(0.0, 0.0, 0.0, 0.0)])
     assert {"timeline", "scripted", "keyboard", "replay"} <= set(policy_names())

@@ -11,11 +11,12 @@ import random
 import numpy as np
 import pytest
 
+from pure_courses.body import nominal_profile
 from pure_courses.course import list_courses
-from pure_courses.rider import make_policy, nominal_profile
-from pure_courses.rider.perception import Perception
-from pure_courses.rider.route import RiderRoute
-from pure_courses.rider.scripted import SETTLE_S, ScriptedPolicy
+from pure_courses.loop.perception import Perception
+from pure_courses.policies import make_policy
+from pure_courses.policies.route import RiderRoute
+from pure_courses.policies.scripted import SETTLE_S, ScriptedPolicy
 
 from ._runs import ride, shipped_course
 

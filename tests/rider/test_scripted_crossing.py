@@ -8,13 +8,13 @@ import random
 import numpy as np
 import pytest
 
+from pure_courses.body import nominal_profile
 from pure_courses.course import parse_course
 from pure_courses.course.generate import generated_course
-from pure_courses.rider import nominal_profile
-from pure_courses.rider.perception import Perception
-from pure_courses.rider.route import RiderRoute, crossing_regions
-from pure_courses.rider.scripted import ScriptedPolicy
-from pure_courses.sim import Simulation
+from pure_courses.loop.perception import Perception
+from pure_courses.loop.sim import Simulation
+from pure_courses.policies.route import RiderRoute, crossing_regions
+from pure_courses.policies.scripted import ScriptedPolicy
 
 GROW = 0.23 + 0.15  # footprint + the rider's default margin [m]
 

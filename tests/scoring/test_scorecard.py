@@ -7,11 +7,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
+from pure_courses.body import load_profile
 from pure_courses.course import load_course
+from pure_courses.loop.sim import Frame
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile
 from pure_courses.scoring import PENALISED, score_frames
-from pure_courses.sim import Frame
 from pure_courses.world import Event
 
 R = 2.0 / 17.6

@@ -5,12 +5,12 @@ import math
 import numpy as np
 import pytest
 
+from pure_courses.body import load_profile
 from pure_courses.control import SensorConfig, SensorNoise
 from pure_courses.course import load_course, parse_course
+from pure_courses.loop.sim import SimConfig, Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile
-from pure_courses.rider.timeline import TimelinePolicy
-from pure_courses.sim import SimConfig, Simulation
+from pure_courses.policies.timeline import TimelinePolicy
 from pure_courses.world import World
 
 NOMINAL = load_profile("nominal")

@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("casadi")
 
-from pure_courses.rider import load_profile
+from pure_courses.body import load_profile
 from pure_courses.study.braking import StudyConfig, run_study
 
 

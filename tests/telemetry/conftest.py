@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 import pytest
 
+from pure_courses.body import nominal_profile
 from pure_courses.course import load_course
+from pure_courses.loop.sim import Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import nominal_profile
-from pure_courses.rider.timeline import TimelinePolicy
-from pure_courses.sim import Simulation
+from pure_courses.policies.timeline import TimelinePolicy
 
 DEG = math.radians
 

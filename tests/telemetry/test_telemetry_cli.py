@@ -1,6 +1,6 @@
 """``pure-courses replay`` and the ``--rerun`` arguments; ``run … --rerun out.rrd`` end to end.
 
-The tests that need the recorder (``pure_courses.rider.record``) or the ``run`` command skip, with
+The tests that need the recorder (``pure_courses.recording.record``) or the ``run`` command skip, with
 the reason, until those exist; nothing here opens a viewer (the launcher is replaced).
 """
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 import yaml
 
+from pure_courses.body import load_profile
 from pure_courses.cli import main
-from pure_courses.rider import load_profile
 from pure_courses.tune import mean_score, tune
 
 

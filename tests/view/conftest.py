@@ -7,10 +7,11 @@ import math
 import pygame
 import pytest
 
+from pure_courses.body import load_profile
 from pure_courses.course import load_course
+from pure_courses.loop.sim import Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile, make_policy
-from pure_courses.sim import Simulation
+from pure_courses.policies import make_policy
 
 
 def keyboard_policy(script=None):

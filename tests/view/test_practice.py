@@ -243,7 +243,7 @@ def test_the_window_loop_runs_in_real_time(make_sim, pygame_display, capsys):
 
 def test_a_recorded_ride_replays_exactly_after_a_restart(make_sim, pygame_display, tmp_path):
     """The recorder sees each attempt (on_start on restart): the file replays the last one."""
-    from pure_courses.rider.record import Recorder, simulation_from_recording
+    from pure_courses.recording.record import Recorder, simulation_from_recording
 
     script = [{"t": 0.5, "down": "w"}, {"t": 1.5, "down": "a"}, {"t": 2.5, "up": "w"}]
     sim = make_sim("hallway-forward", script)
@@ -269,7 +269,7 @@ def test_a_recorded_ride_replays_exactly_after_a_restart(make_sim, pygame_displa
     result = replay.run(max_time=3.0)
     assert (result.x, result.y) == (sim.result.x, sim.result.y)
     assert result.steps == sim.result.steps
-    from pure_courses.rider.record import load_recording
+    from pure_courses.recording.record import load_recording
 
     kept = load_recording(path)  # the first attempt, replayed to where it ended
     assert math.dist((kept.result["x"], kept.result["y"]), first) < 0.01

@@ -7,15 +7,15 @@ import math
 import pygame
 import pytest
 
+from pure_courses.body import load_profile
 from pure_courses.course import load_course
 from pure_courses.errors import PureCoursesError
+from pure_courses.loop.sim import Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile
-from pure_courses.rider.timeline import TimelinePolicy
-from pure_courses.sim import Simulation
+from pure_courses.policies.timeline import TimelinePolicy
 from pure_courses.view.camera import Camera
-from pure_courses.view.render import DEVICE, HudState, Renderer, snapshot_observer
-from pure_courses.view.snapshot import SnapshotObserver, parse_snapshot_spec
+from pure_courses.view.render import DEVICE, HudState, Renderer
+from pure_courses.view.snapshot import SnapshotObserver, parse_snapshot_spec, snapshot_observer
 
 
 def timeline_sim(course, points, scheme="hacs3", **sens):

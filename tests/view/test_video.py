@@ -11,11 +11,12 @@ import time
 import pygame
 import pytest
 
+from pure_courses.body import load_profile
 from pure_courses.course import load_course
+from pure_courses.loop.sim import Simulation
 from pure_courses.paths import courses_dir
-from pure_courses.rider import load_profile, make_policy
+from pure_courses.policies import make_policy
 from pure_courses.scoring import ScoreKeeper
-from pure_courses.sim import Simulation
 
 
 def cli(*args, cwd, env=None, check=True):
