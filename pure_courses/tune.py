@@ -1,4 +1,4 @@
-"""Per-rider tuning of a scheme's sensitivities (issue 17): what the study's training session does.
+"""Per-rider tuning of a scheme's sensitivities: what the study's training session does.
 
 :func:`tune` searches the scheme's sensitivities (each in [0, 1]) for one rider with optuna's
 TPE sampler (seeded), maximising the mean score over scored runs (every listed course, a few

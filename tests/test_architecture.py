@@ -73,16 +73,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
         ("pure_courses.api", "pure_courses.env", "pure_courses._gym_registration"),
     ),
     (
-        "command line and file checks",
-        (
-            "pure_courses.cli",
-            "pure_courses.cli_runs",
-            "pure_courses.cli_generate",
-            "pure_courses.view.cli",
-            "pure_courses.config.check",
-            "pure_courses.config.schemas",
-            "pure_courses.__main__",
-        ),
+        "command line (cli/: one module per command group) and file checks",
+        ("pure_courses.cli", "pure_courses.config.check", "pure_courses.config.schemas"),
     ),
 ]
 

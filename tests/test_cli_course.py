@@ -20,7 +20,7 @@ MALFORMED = Path(__file__).parent / "course" / "malformed"
 
 
 def test_paths_point_into_the_repository() -> None:
-    assert (repo_root() / "pure_courses" / "cli.py").is_file()
+    assert (repo_root() / "pure_courses" / "cli" / "__init__.py").is_file()
     assert courses_dir() == repo_root() / "courses" and courses_dir().is_dir()
     assert rider_models_dir() == repo_root() / "rider_models"
 

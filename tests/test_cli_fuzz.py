@@ -257,7 +257,7 @@ def test_run_values_ride_or_refuse(capsys, world, nu, nu_p, scheme, seed, with_j
 def test_max_seconds_values(seconds):
     import argparse
 
-    from pure_courses.view.cli import _positive_seconds
+    from pure_courses.cli.practice import _positive_seconds
 
     try:
         value = _positive_seconds(seconds)

@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by torso.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# torso.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """The rider's torso actuation, shared by every rider policy (SPEC.md §6.2).
 
 A policy decides only a desired lean (sagittal, frontal) and a desired twist. This layer turns

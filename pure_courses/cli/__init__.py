@@ -242,11 +242,11 @@ _SUBCOMMANDS: tuple[Callable[[argparse._SubParsersAction], None], ...] = (
 )
 
 _PLUGINS: tuple[str, ...] = (
-    "pure_courses.cli_runs",
+    "pure_courses.cli.runs",
     "pure_courses.study.cli",
-    "pure_courses.view.cli",
+    "pure_courses.cli.practice",
     "pure_courses.telemetry.cli",
-    "pure_courses.cli_generate",
+    "pure_courses.cli.generate",
 )
 """Modules that add their own subcommands: each has ``add_parser(sub)`` (keep their imports of
 heavy packages inside the handlers, so ``--help`` stays fast)."""
@@ -332,7 +332,3 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

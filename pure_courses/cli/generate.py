@@ -1,4 +1,4 @@
-"""The ``generate`` subcommand: course files drawn from a family and a seed (issue #18)."""
+"""The ``generate`` subcommand: course files drawn from a family and a seed."""
 
 from __future__ import annotations
 

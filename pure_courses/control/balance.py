@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by balance.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# balance.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """Cascaded LQR-PI balance controller for one plane (SPEC.md §5.1).
 
 Outer law (the LQR, with the scheme's ``k3_hat`` and ``phi_dot_c``)::

@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by sensors.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# sensors.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """Sensors the controller sees (SPEC.md §4): IMU, encoders, TES load cell, chest IMU.
 
 IMU tilt and rate per plane, ball rate from the encoders, yaw and yaw rate, the TES interaction

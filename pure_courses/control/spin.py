@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by spin.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# spin.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """Torso-twist spin control (SPEC.md §5.3).
 
 ``tau_z = nu_z (k1z (zeta_z - psi) + k2z (0 - psi_dot))`` with ``zeta_z`` the chest-IMU torso yaw,

@@ -1,4 +1,4 @@
-"""Generated courses: families of course layouts drawn from a seed (issue #18).
+"""Generated courses: families of course layouts drawn from a seed.
 
 Each family builds a course mapping (the YAML form of SPEC §7) in a local frame — the route runs
 from the origin along +y — then turns the whole layout by ``rotation_deg`` and shifts it into an

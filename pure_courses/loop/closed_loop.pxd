@@ -1,5 +1,5 @@
-# Typed attributes for the compiled build (Cython reads this beside loop/closed_loop.py; Python ignores
-# it). The components' own .pxd files make their attributes C-level reads here.
+# Typed attributes for the compiled build (Cython reads this beside closed_loop.py; Python ignores it).
+# The components' own .pxd files make their attributes C-level reads here.
 from pure_courses.control.balance cimport BalancePlane
 from pure_courses.control.sensors cimport Sensors
 from pure_courses.control.spin cimport SpinControl

@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by closed_loop.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# closed_loop.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """One control period of the whole rider–ballbot: torso, sensors, controller, motors, dynamics.
 
 This is what the course simulation loop calls every 5 ms (SPEC.md §5, §6.2, §9). It imports no

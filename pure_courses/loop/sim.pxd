@@ -1,4 +1,4 @@
-# Typed attributes for the compiled build (Cython reads this beside loop/sim.py; Python ignores it).
+# Typed attributes for the compiled build (Cython reads this beside sim.py; Python ignores it).
 from pure_courses.loop.closed_loop cimport ClosedLoop
 
 

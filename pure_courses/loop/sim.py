@@ -1,3 +1,7 @@
+# Compiled with Cython (setup.py's COMPILED), typed by sim.pxd beside this file: a class
+# declared there has only the attributes listed there, so a new attribute needs its line in
+# sim.pxd (with its C type) or the build fails; moving this module moves its .pxd too.
+# After an edit this source runs (one warning) until `pip install -e .` rebuilds it.
 """The fixed-step simulation loop (SPEC.md §9).
 
 One loop composes the rider policy, the closed loop (torso, sensors, controller, motors,
@@ -333,7 +337,7 @@ class Simulation:
             w.indicator_red,
             w.projected_positions,
             tuple(events) if events else (),
-        )  # positional, in field order: keyword construction costs several µs per frame
+        )  # positional, in field order: keywords cost more on this per-frame path
 
     def run(self, max_time: float | None = None) -> RunResult:
         """Run to the end (or for ``max_time`` [s] of simulated time, then reason ``request``)."""

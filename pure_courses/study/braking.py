@@ -29,11 +29,9 @@ outside the rider's bounds is reported as ``failed="cruise"``, a failed optimisa
 Transcription: trapezoidal collocation by default, Hermite–Simpson available. Trapezoidal pairs
 with the trapezoid weights of J the SPEC asks for; it is A-stable for the stiff tilt mode of the
 balance loop (about -37 1/s) with no spurious modes; it keeps 7 unknowns per node and the solves
-short. Measured (benchmarks/RESULTS.md): at 20 nodes per second J is within ~0.5 % of the
-mesh-converged value (Hermite–Simpson reaches ~0.1 % at 10 nodes per second for similar cost,
-but with Simpson rather than trapezoid weights), and replaying the optimal hip torque through the
-200 Hz simulator (:func:`replay`) stops within ~2 cm of the collocation result, a gap set by the
-200 Hz zero-order hold rather than by the mesh. The number of intervals is fixed,
+short. Its mesh error, and the gap to replaying the optimal hip torque through the 200 Hz
+simulator (:func:`replay`; set by the simulator's zero-order hold rather than by the mesh), are
+measured in benchmarks/RESULTS.md (Braking study). The number of intervals is fixed,
 ``N = ceil(nodes_per_second * t_max)``, so any free final time gets at least
 ``nodes_per_second`` nodes per second.
 
@@ -407,8 +405,8 @@ class BrakingProblem:
 
         Decision vector ``w = [T, tau_Rc, x_0 .. x_P, tau_R,0 .. tau_R,P]`` over the ``P + 1``
         collocation points, scaled by ``_X_SCALE`` and ``_U_SCALE``. Built in MX with the node
-        functions mapped over the points: it builds in ~0.1 s (an SX graph of every node takes
-        ~1 s per solver to differentiate) and solves nearly as fast.
+        functions mapped over the points: much quicker to build and differentiate than an SX graph of
+        every node, and it solves nearly as fast.
         """
         cfg = self.config
         n = cfg.intervals

@@ -1,4 +1,4 @@
-"""The human braking study (issue 17): a cohort rides the braking protocol on PURE.
+"""The human braking study: a cohort rides the braking protocol on PURE.
 
 Each individual of the cohort files (:mod:`pure_courses.cohort`) is turned into a rider profile,
 optionally tuned first (:func:`pure_courses.tune.tune`, HACS-3 by default, on the braking and a

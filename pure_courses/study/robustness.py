@@ -1,4 +1,4 @@
-"""Robustness study: a rider over generated courses nobody tuned it on (issue #18).
+"""Robustness study: a rider over generated courses nobody tuned it on.
 
 For each course family (:mod:`pure_courses.course.generate`) the courses of seeds ``S .. S+N-1``
 are generated and ridden by each rider profile under each scheme (default: the nominal rider,

@@ -2,7 +2,7 @@
 
 The renderer (:mod:`pure_courses.view.render`) is an adapter on the loop's frames, as pymunk's
 ``pygame_util`` is on its space: the simulation never imports it. :mod:`pure_courses.view.practice`
-runs the real-time loop with the keyboard rider; :mod:`pure_courses.view.cli` declares the
+runs the real-time loop with the keyboard rider; :mod:`pure_courses.cli.practice` declares the
 ``practice`` command. Nothing here imports pygame at import time, so ``pure-courses --help`` stays
 fast; the names below are loaded on first use.
 """

@@ -347,7 +347,7 @@ class Renderer:
 
     def _draw_course(self, surface: pygame.Surface, frame: Frame | None) -> None:
         """The floor, walls, tape, goal and gates. With a fixed camera everything but the gates
-        (their colour changes when passed) is painted once and reused: ~2 ms per frame less."""
+        (their colour changes when passed) is painted once and reused."""
         cam = self.camera
         if cam.follows:
             self._draw_static(surface)

@@ -27,7 +27,7 @@ __all__ = ["END_HOLD_S", "VIDEO_SUFFIXES", "VideoObserver", "VideoWriter", "chec
 END_HOLD_S = 2.0  # [s] the end image at the end of the video
 VIDEO_SUFFIXES = (".mp4", ".gif")
 GIF_SCALE = 0.5  # GIF pictures at half the window size
-MP4_PRESET = "ultrafast"  # x264: ~2x faster than veryfast here; larger files, same quality
+MP4_PRESET = "ultrafast"  # x264's fastest preset: larger files, same quality
 _XRGB_MASKS = (0xFF0000, 0x00FF00, 0x0000FF, 0)  # pygame's default 32-bit surface
 
 

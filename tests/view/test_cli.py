@@ -7,8 +7,8 @@ import json
 
 import pytest
 
+from pure_courses.cli.practice import add_parser, parse_size
 from pure_courses.errors import PureCoursesError
-from pure_courses.view.cli import add_parser, parse_size
 
 
 def parser():

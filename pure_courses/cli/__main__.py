@@ -1,0 +1,5 @@
+"""``python -m pure_courses.cli``: the ``pure-courses`` command."""
+
+from pure_courses.cli import main
+
+raise SystemExit(main())
