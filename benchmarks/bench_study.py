@@ -18,8 +18,10 @@ import statistics
 import time
 
 from pure_courses.body import load_profile
-from pure_courses.study.braking import BrakingProblem, StudyConfig, replay, run_study, solve_chain
+from pure_courses.study.braking import BrakingProblem, StudyConfig
+from pure_courses.study.crosscheck import replay
 from pure_courses.study.report import METRICS, PUBLISHED, SCHEME_LABELS, comparison, trends
+from pure_courses.study.sweep import run_study, solve_chain
 
 SCHEMES = ("hics1", "hics2", "hacs1")
 

@@ -2,8 +2,10 @@
 collocation (CasADi + IPOPT), per hands-free scheme and sensitivity.
 
 Modules: :mod:`~pure_courses.study.symbolic` (the closed loop in CasADi symbols),
-:mod:`~pure_courses.study.braking` (the optimal control problem, sweeps, the cross-check through
-the time-stepping simulator), :mod:`~pure_courses.study.report` (CSV, table, plot),
+:mod:`~pure_courses.study.braking_data` (settings, bounds, results),
+:mod:`~pure_courses.study.braking` (the optimal control problem), :mod:`~pure_courses.study.sweep`
+(continuation chains in worker processes), :mod:`~pure_courses.study.crosscheck` (the cross-check
+through the time-stepping simulator), :mod:`~pure_courses.study.report` (CSV, table, plot),
 :mod:`~pure_courses.study.options` (argument parsing) and :mod:`~pure_courses.study.cli`.
 
 CasADi is an optional dependency (``pip install 'pure-courses[study]'``): the names that need it
@@ -51,14 +53,14 @@ _LAZY = {
     "BrakingProblem": "braking",
     "ConditionResult": "braking",
     "Cruise": "braking",
-    "ReplayResult": "braking",
+    "ReplayResult": "crosscheck",
     "RiderBounds": "braking",
     "StudyConfig": "braking",
-    "StudyResult": "braking",
+    "StudyResult": "sweep",
     "Trajectory": "braking",
-    "replay": "braking",
-    "run_study": "braking",
-    "solve_chain": "braking",
+    "replay": "crosscheck",
+    "run_study": "sweep",
+    "solve_chain": "sweep",
     "PUBLISHED": "report",
     "Trends": "report",
     "table_markdown": "report",

@@ -30,12 +30,12 @@ Transcription: trapezoidal collocation by default, Hermite–Simpson available. 
 with the trapezoid weights of J the SPEC asks for; it is A-stable for the stiff tilt mode of the
 balance loop (about -37 1/s) with no spurious modes; it keeps 7 unknowns per node and the solves
 short. Its mesh error, and the gap to replaying the optimal hip torque through the 200 Hz
-simulator (:func:`replay`; set by the simulator's zero-order hold rather than by the mesh), are
+simulator (:func:`~pure_courses.study.crosscheck.replay`; set by the simulator's zero-order hold rather than by the mesh), are
 measured in benchmarks/RESULTS.md (Braking study). The number of intervals is fixed,
 ``N = ceil(nodes_per_second * t_max)``, so any free final time gets at least
 ``nodes_per_second`` nodes per second.
 
-Sweeps (:func:`solve_chain`) continue along the sensitivity grid, each condition warm-started
+Sweeps (:func:`~pure_courses.study.sweep.solve_chain`) continue along the sensitivity grid, each condition warm-started
 (primal and dual) from its neighbour, forward then backward, keeping the lower J: HICS-2 has
 several local optima. The NLP is built once per scheme with ``nu`` as a parameter.
 """
@@ -43,22 +43,26 @@ several local optima. The NLP is built once per scheme with ``nu`` as a paramete
 from __future__ import annotations
 
 import math
-import os
 import time
-from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
 from pure_courses.body import RiderProfile, load_profile
-from pure_courses.control import BalancePlane, PIConfig, make_scheme, nominal_designs
+from pure_courses.control import nominal_designs
 from pure_courses.control.lqr import BalanceDesign
-from pure_courses.model import OmniwheelMap, PlanarModel, params_for_rider
+from pure_courses.model import params_for_rider
 from pure_courses.model.params import BallbotParams
-from pure_courses.study.options import DEFAULT_GRID, STUDY_SCHEMES, StudyError
+from pure_courses.study.braking_data import (
+    COLLOCATIONS,
+    ConditionResult,
+    Cruise,
+    RiderBounds,
+    StudyConfig,
+    Trajectory,
+)
+from pure_courses.study.options import StudyError
 from pure_courses.study.symbolic import closed_loop_functions
 
 __all__ = [
@@ -66,17 +70,10 @@ __all__ = [
     "BrakingProblem",
     "ConditionResult",
     "Cruise",
-    "ReplayResult",
     "RiderBounds",
     "StudyConfig",
-    "StudyResult",
     "Trajectory",
-    "replay",
-    "run_study",
-    "solve_chain",
 ]
-
-COLLOCATIONS = ("trapezoidal", "hermite-simpson")
 
 _SENSITIVITY_NAME = {"baseline": None, "hics1": "nu", "hics2": "nu", "hacs1": "nu_p"}
 _OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -84,232 +81,6 @@ _OK_STATUS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 _X_SCALE = np.array([10.0, 0.1, 0.3, 10.0, 1.0, 1.0])
 _U_SCALE = 50.0  # hip torque scale [N m]
 _ACC_SCALE = 10.0  # scale of the rest and cruise acceleration residuals [rad/s^2]
-
-
-@dataclass(frozen=True)
-class StudyConfig:
-    """Formulation and solver settings of the braking study (SPEC §14).
-
-    Attributes
-    ----------
-    cruise_speed_mps : float
-        Speed at the red light [m/s].
-    t_min_s, t_max_s : float
-        Bounds of the free final time [s].
-    nodes_per_second : float
-        Collocation intervals per second of ``t_max_s`` [1/s]: ``N = ceil(nps * t_max)``.
-    collocation : {"trapezoidal", "hermite-simpson"}
-    lane_length_m : float
-        Desired braking distance, ``phi_max = lane_length_m / r`` in J [m].
-    stop_speed_mps : float
-        Braking ends at the first instant the speed is below this [m/s] (SPEC §10).
-    fall_tilt_deg : float
-        Bound on the chassis tilt (the fall criterion of SPEC §9) [deg].
-    hip_torque_max_nm : float, optional
-        Override of the hip-torque bound ``|tau_R| <= tau_R_max`` [N m] (default: the
-        profile's maximum torso torque). Only the constraint changes; ``R`` keeps the profile's
-        maximum torque.
-    max_iter : int
-        IPOPT iteration limit.
-    tol : float
-        IPOPT convergence tolerance.
-    """
-
-    cruise_speed_mps: float = 1.4
-    t_min_s: float = 0.5
-    t_max_s: float = 6.0
-    nodes_per_second: float = 20.0
-    collocation: str = "trapezoidal"
-    lane_length_m: float = 4.8
-    stop_speed_mps: float = 0.05
-    fall_tilt_deg: float = 25.0
-    hip_torque_max_nm: float | None = None
-    max_iter: int = 1000
-    tol: float = 1e-8
-
-    def __post_init__(self) -> None:
-        if self.collocation not in COLLOCATIONS:
-            raise StudyError(
-                f"unknown collocation {self.collocation!r}; valid: {', '.join(COLLOCATIONS)}"
-            )
-        if not self.nodes_per_second > 0:
-            raise StudyError(f"nodes per second must be > 0, got {self.nodes_per_second}")
-        if not 0 < self.t_min_s < self.t_max_s:
-            raise StudyError(f"need 0 < t_min < t_max, got {self.t_min_s}, {self.t_max_s}")
-
-    @property
-    def intervals(self) -> int:
-        """Number of collocation intervals ``N``."""
-        return max(2, math.ceil(self.nodes_per_second * self.t_max_s - 1e-9))
-
-
-@dataclass(frozen=True)
-class RiderBounds:
-    """The rider's bounds and J weights, from a profile (SPEC §10, §14). SI units."""
-
-    lean_min_rad: float  # -lean_backward
-    lean_max_rad: float  # +lean_forward
-    tau_R_max_nm: float  # tau_R,max in R (the profile's maximum torso torque)
-    hip_torque_bound_nm: float  # the constraint |tau_R| <= bound (default tau_R_max_nm)
-    tau_max_nm: float  # single-axis planar motor limit
-    tau_p_ref_nm: float  # normalises tau_tilde
-    zeta_rom_rad: float  # Q weight of zeta
-    zeta_dot_max_rad_s: float  # Q weight of zeta_dot
-    phi_max_rad: float  # Q weight of phi - phi_0
-
-    @classmethod
-    def from_profile(
-        cls,
-        profile: RiderProfile,
-        params: BallbotParams,
-        lane_length_m: float = 4.8,
-        hip_torque_bound_nm: float | None = None,
-    ) -> RiderBounds:
-        """Bounds of ``profile`` on ``params``; ``hip_torque_bound_nm`` overrides the hip-torque
-        constraint (default: the profile's maximum torso torque)."""
-        lo, hi = profile.sagittal_range_rad
-        tau_max = profile.torso.max_torque_nm
-        return cls(
-            lean_min_rad=lo,
-            lean_max_rad=hi,
-            tau_R_max_nm=tau_max,
-            hip_torque_bound_nm=tau_max if hip_torque_bound_nm is None else hip_torque_bound_nm,
-            tau_max_nm=OmniwheelMap(params).single_axis_limit_nm,
-            tau_p_ref_nm=profile.tau_p_ref_nm,
-            zeta_rom_rad=profile.lean_rom_rad,
-            zeta_dot_max_rad_s=profile.torso.max_lean_rate_rad_s,
-            phi_max_rad=lane_length_m / params.planar.r,
-        )
-
-
-@dataclass(frozen=True)
-class Cruise:
-    """Steady cruise at ``phi_dot`` with all accelerations zero (``tau = 0`` without friction)."""
-
-    theta: float  # chassis tilt [rad]
-    zeta: float  # torso lean [rad]
-    tau_R: float  # hip torque [N m]
-    phi_dot: float  # ball rate [rad/s]
-    feasible: bool
-    reason: str = ""
-
-
-@dataclass
-class Trajectory:
-    """An optimal braking trajectory on the collocation points.
-
-    ``x`` has rows ``[phi, theta, zeta, phi_dot, theta_dot, zeta_dot]`` per point; ``tau_R`` and
-    ``tau`` are the hip and drivetrain torques [N m] at the points, ``t`` the times [s];
-    ``tau_R_cruise`` is the hip torque of the cruise before the red light (the hip torque may
-    jump at ``t = 0``: the rider reacts at once, and no torque-rate limit is modelled).
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    tau_R: np.ndarray
-    tau: np.ndarray
-    collocation: str
-    tau_R_cruise: float
-    ball_radius_m: float
-
-    @property
-    def position_m(self) -> np.ndarray:
-        """Ball travel ``s = r (phi - phi_0)`` [m]."""
-        return self.ball_radius_m * self.x[:, 0]
-
-    @property
-    def speed_mps(self) -> np.ndarray:
-        """Ball speed ``r phi_dot`` [m/s]."""
-        return self.ball_radius_m * self.x[:, 3]
-
-    def hip_torque_at(self, t: float) -> float:
-        """Hip torque [N m] at time ``t`` [s], interpolated as the transcription assumes:
-        piecewise linear (trapezoidal) or piecewise quadratic through knot, midpoint and knot
-        (Hermite–Simpson); held at the end value after ``T``."""
-        tt, u = self.t, self.tau_R
-        if t >= tt[-1]:
-            return float(u[-1])
-        if t <= tt[0]:
-            return float(u[0])
-        if self.collocation == "trapezoidal":
-            return float(np.interp(t, tt, u))
-        k = min(int(np.searchsorted(tt[::2], t, side="right")) - 1, (len(tt) - 1) // 2 - 1)
-        t0, t2 = tt[2 * k], tt[2 * k + 2]
-        s = (t - t0) / (t2 - t0)
-        u0, um, u2 = u[2 * k], u[2 * k + 1], u[2 * k + 2]
-        return float(u0 * (2 * s - 1) * (s - 1) + 4 * um * s * (1 - s) + u2 * s * (2 * s - 1))
-
-
-@dataclass
-class ConditionResult:
-    """One condition (scheme x sensitivity) of the study: a row of ``conditions.csv``.
-
-    ``failed`` is ``""`` when feasible, ``"cruise"`` when the cruise is outside the rider's
-    bounds and ``"stop"`` when no stop within the bounds was found. Metrics are NaN when
-    infeasible. ``rom_deg`` is ``max zeta - min zeta`` (the cruise lean included; the extremes are
-    ``lean_forward_deg`` and ``lean_back_deg``), ``max_tau_p_nm`` is ``max |tau_p| = max |tau_R|``
-    (the cruise included). Braking distance and time run to the first instant the speed is below
-    ``stop_speed_mps``; J is integrated to the free final time ``final_time_s``. ``start`` tells
-    whether the kept solution came from a neighbour (``warm``) or the cold guess.
-    """
-
-    scheme: str
-    nu: float
-    feasible: bool
-    failed: str = ""
-    reason: str = ""
-    J: float = math.nan
-    rom_deg: float = math.nan
-    lean_forward_deg: float = math.nan
-    lean_back_deg: float = math.nan
-    max_tau_p_nm: float = math.nan
-    braking_distance_m: float = math.nan
-    braking_time_s: float = math.nan
-    final_time_s: float = math.nan
-    cruise_lean_deg: float = math.nan
-    cruise_tilt_deg: float = math.nan
-    cruise_tau_p_nm: float = math.nan
-    max_tilt_deg: float = math.nan
-    max_lean_rate_deg_s: float = math.nan
-    max_tau_nm: float = math.nan
-    active_bounds: str = ""
-    status: str = ""
-    start: str = ""
-    iterations: int = 0
-    solve_time_s: float = 0.0
-    trajectory: Trajectory | None = field(default=None, repr=False)
-    _warm: dict[str, np.ndarray] | None = field(default=None, repr=False)
-
-    CSV_FIELDS = (
-        "scheme",
-        "nu",
-        "feasible",
-        "failed",
-        "J",
-        "rom_deg",
-        "lean_forward_deg",
-        "lean_back_deg",
-        "max_tau_p_nm",
-        "braking_distance_m",
-        "braking_time_s",
-        "final_time_s",
-        "cruise_lean_deg",
-        "cruise_tilt_deg",
-        "cruise_tau_p_nm",
-        "max_tilt_deg",
-        "max_lean_rate_deg_s",
-        "max_tau_nm",
-        "active_bounds",
-        "status",
-        "start",
-        "iterations",
-        "solve_time_s",
-        "reason",
-    )
-
-    def row(self) -> dict[str, Any]:
-        """The CSV row: the fields of :attr:`CSV_FIELDS`."""
-        return {k: getattr(self, k) for k in self.CSV_FIELDS}
 
 
 class BrakingProblem:
@@ -675,243 +446,3 @@ def _stop_point(t: np.ndarray, v: np.ndarray, s: np.ndarray, stop: float) -> tup
         return 0.0, float(s[0])
     a = (abs(v[j - 1]) - stop) / (abs(v[j - 1]) - abs(v[j]))
     return float(t[j - 1] + a * (t[j] - t[j - 1])), float(s[j - 1] + a * (s[j] - s[j - 1]))
-
-
-# ---------------------------------------------------------------------------- sweeps
-
-
-def solve_chain(
-    scheme: str,
-    nus: Sequence[float],
-    profile: RiderProfile | None = None,
-    config: StudyConfig | None = None,
-) -> list[ConditionResult]:
-    """Solve ``nus`` of one scheme by continuation.
-
-    Forward, each condition warm-started from the previous feasible one; then backward, each
-    re-solved from its successor's solution, keeping the lower J. The backward pass matters:
-    HICS-2 has several local optima and a one-way continuation can follow a poorer branch for a
-    few conditions. Iterations and solve times add up over both passes.
-
-    Parameters
-    ----------
-    scheme : str
-        A study scheme (or ``baseline``).
-    nus : sequence of float
-        Sensitivities, in the order to continue along (normally increasing).
-    profile : RiderProfile, optional
-        Rider (default nominal).
-    config : StudyConfig, optional
-
-    Returns
-    -------
-    list of ConditionResult
-        In the order of ``nus``.
-    """
-    prob = BrakingProblem(scheme, profile, config)
-    out: list[ConditionResult] = []
-    warm: ConditionResult | None = None
-    for nu in nus:
-        res = prob.solve(nu, warm)
-        warm = res if res.feasible else warm
-        out.append(res)
-    for i in range(len(out) - 2, -1, -1):
-        nxt, cur = out[i + 1], out[i]
-        if not nxt.feasible or cur.failed == "cruise":
-            continue
-        res = prob.solve(cur.nu, nxt)
-        res.iterations += cur.iterations
-        res.solve_time_s += cur.solve_time_s
-        if res.feasible and (not cur.feasible or res.J < cur.J - 1e-9):
-            out[i] = res
-        else:
-            cur.iterations, cur.solve_time_s = res.iterations, res.solve_time_s
-    return out
-
-
-def _chain_task(args: tuple[str, list[float], RiderProfile, StudyConfig]):
-    scheme, nus, profile, config = args
-    return solve_chain(scheme, nus, profile, config)
-
-
-@dataclass
-class StudyResult:
-    """All conditions of a study, in scheme then sensitivity order."""
-
-    results: list[ConditionResult]
-    config: StudyConfig
-    profile: RiderProfile
-    wall_time_s: float = 0.0
-
-    def for_scheme(self, scheme: str) -> list[ConditionResult]:
-        """The conditions of ``scheme`` by increasing sensitivity."""
-        return [r for r in self.results if r.scheme == scheme]
-
-    def best(self, scheme: str) -> ConditionResult | None:
-        """The feasible condition of ``scheme`` with the smallest J (None if none)."""
-        ok = [r for r in self.for_scheme(scheme) if r.feasible]
-        return min(ok, key=lambda r: r.J) if ok else None
-
-    @property
-    def schemes(self) -> list[str]:
-        """The schemes of the study, in the requested order."""
-        return list(dict.fromkeys(r.scheme for r in self.results))
-
-
-def run_study(
-    schemes: Iterable[str] = STUDY_SCHEMES,
-    grid: Sequence[float] = DEFAULT_GRID,
-    profile: RiderProfile | None = None,
-    config: StudyConfig | None = None,
-    jobs: int | None = None,
-    progress: Callable[[ConditionResult], None] | None = None,
-) -> StudyResult:
-    """Run the braking study: every scheme at every sensitivity of ``grid``.
-
-    Parameters
-    ----------
-    schemes : iterable of str
-        Study schemes (``hics1``, ``hics2``, ``hacs1``).
-    grid : sequence of float
-        Sensitivities in [0, 1].
-    profile : RiderProfile, optional
-        Rider whose body and bounds are used (default nominal).
-    config : StudyConfig, optional
-    jobs : int, optional
-        Worker processes (default: ``min(2, cpu count)``); 1 runs in this process.
-    progress : callable, optional
-        Called with each finished condition.
-
-    Returns
-    -------
-    StudyResult
-        Every condition (scheme-major, then by sensitivity) and the wall time.
-
-    Notes
-    -----
-    One continuation chain (:func:`solve_chain`) per scheme; with ``jobs > 1`` the chains run
-    in worker processes (3 chains on 2 workers take about two chains' time).
-    """
-    t0 = time.perf_counter()
-    profile = profile or load_profile("nominal")
-    config = config or StudyConfig()
-    schemes = list(schemes)
-    jobs = jobs if jobs is not None else min(2, os.cpu_count() or 1)
-    # One continuation chain per scheme (splitting a chain would lose its backward pass).
-    tasks = [(s, sorted(grid)) for s in schemes]
-    results: list[ConditionResult] = []
-    if jobs <= 1:
-        for scheme, nus in tasks:
-            for res in solve_chain(scheme, nus, profile, config):
-                results.append(res)
-                if progress:
-                    progress(res)
-    else:
-        with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
-            for chain in pool.map(_chain_task, [(s, n, profile, config) for s, n in tasks]):
-                for res in chain:
-                    results.append(res)
-                    if progress:
-                        progress(res)
-    rank = {s: i for i, s in enumerate(schemes)}
-    results.sort(key=lambda r: (rank[r.scheme], r.nu))
-    return StudyResult(results, config, profile, time.perf_counter() - t0)
-
-
-# ---------------------------------------------------------------------------- cross-check
-
-
-@dataclass(frozen=True)
-class ReplayResult:
-    """The optimal hip torque replayed through the 200 Hz time-stepping simulator.
-
-    ``t, x`` are the simulated times [s] and states; ``final_*`` compare with the collocation
-    result at its final time and after ``settle_s`` more seconds of holding still.
-    """
-
-    t: np.ndarray
-    x: np.ndarray
-    tau_R: np.ndarray
-    travel_error_m: float  # |s_sim(T) - s_opt(T)|
-    max_speed_error_mps: float  # max |v_sim - v_opt| over [0, T]
-    final_speed_mps: float  # |v_sim| after settling
-    settled_travel_error_m: float  # |s_sim(T + settle) - s_opt(T)|
-
-
-def replay(
-    result: ConditionResult,
-    profile: RiderProfile | None = None,
-    stabiliser: tuple[float, float] = (150.0, 15.0),
-    settle_s: float = 1.0,
-) -> ReplayResult:
-    """Cross-check: replay ``result``'s hip torque through the time-stepping simulator.
-
-    :class:`~pure_courses.model.PlanarModel` (RK4, one step per 5 ms period) under
-    :class:`~pure_courses.control.BalancePlane` with the condition's scheme at 200 Hz with a
-    zero-order hold (PI off, friction off, ``tau_tilde`` from the applied hip torque without the
-    TES filter, motor saturation applied), from the optimal cruise state.
-
-    Parameters
-    ----------
-    result : ConditionResult
-        A feasible condition with its trajectory.
-    profile : RiderProfile, optional
-        The rider the condition was solved for (default nominal).
-    stabiliser : (float, float)
-        ``(kp [N m/rad], kd [N m s/rad])`` of a light torso stabiliser,
-        ``tau_R = tau_R*(t) + kp (zeta*(t) - zeta) + kd (zeta_dot*(t) - zeta_dot)``. The torso
-        is an inverted pendulum on the hip (time constant ~0.23 s), so a purely open-loop
-        replay, ``(0, 0)``, drifts off within a second.
-    settle_s : float
-        After ``T`` the final hip torque and the stabiliser hold the final lean this long [s].
-
-    Returns
-    -------
-    ReplayResult
-    """
-    if not result.feasible or result.trajectory is None:
-        raise ValueError("replay needs a feasible condition with its trajectory")
-    profile = profile or load_profile("nominal")
-    params = params_for_rider(profile.mass_kg, profile.height_m, friction=False)
-    design = nominal_designs()[0]
-    model = PlanarModel(params)
-    wheels = OmniwheelMap(params)
-    name = _SENSITIVITY_NAME[result.scheme]
-    sens = {name: result.nu} if name else {}
-    scheme = make_scheme(result.scheme, params.drivetrain.max_ball_rate_rad_s, **sens)
-    plane = BalancePlane(design, scheme, PIConfig(enabled=False))
-    traj = result.trajectory
-    dt = design.dt
-    r = params.planar.r
-    t_final = float(traj.t[-1])
-    steps = round((t_final + settle_s) / dt)
-    x = tuple(float(v) for v in traj.x[0])
-    kp, kd = stabiliser
-    ts, xs, us = [0.0], [x], []
-    for i in range(steps):
-        tm = (i + 0.5) * dt  # hold the mid-period value over the period
-        ref_ze = float(np.interp(tm, traj.t, traj.x[:, 2]))
-        ref_zd = float(np.interp(tm, traj.t, traj.x[:, 5])) if tm < t_final else 0.0
-        tau_R = traj.hip_torque_at(tm) + kp * (ref_ze - x[2]) + kd * (ref_zd - x[5])
-        tau_R = max(-profile.torso.max_torque_nm, min(profile.torso.max_torque_nm, tau_R))
-        tau_tilde = max(-1.0, min(1.0, -tau_R / profile.tau_p_ref_nm))
-        cmd = plane.update(x[1], x[4], x[3], tau_tilde)
-        tau = wheels.saturate(cmd, 0.0, 0.0)[0][0]
-        x = model.step(x, tau, tau_R, 0.0, dt, 1, "rk4")
-        ts.append((i + 1) * dt)
-        xs.append(x)
-        us.append(tau_R)
-    t_arr, x_arr = np.array(ts), np.array(xs)
-    in_t = t_arr <= t_final + 1e-9
-    v_opt = np.interp(t_arr[in_t], traj.t, traj.x[:, 3]) * r
-    k_final = int(np.flatnonzero(in_t)[-1])
-    s_opt_final = r * float(traj.x[-1, 0])
-    return ReplayResult(
-        t=t_arr,
-        x=x_arr,
-        tau_R=np.array(us),
-        travel_error_m=abs(r * x_arr[k_final, 0] - s_opt_final),
-        max_speed_error_mps=float(np.abs(x_arr[in_t, 3] * r - v_opt).max()),
-        final_speed_mps=abs(r * x_arr[-1, 3]),
-        settled_travel_error_m=abs(r * x_arr[-1, 0] - s_opt_final),
-    )

@@ -203,7 +203,7 @@ def run_braking(args: argparse.Namespace) -> int:
 
     check_outputs([OutputPath("--out", args.out, directory=True)])
     try:
-        from pure_courses.study import braking, report
+        from pure_courses.study import braking, report, sweep
     except ModuleNotFoundError as err:
         if err.name != "casadi":
             raise
@@ -245,7 +245,7 @@ def run_braking(args: argparse.Namespace) -> int:
             file=out,
             flush=True,
         )
-    study = braking.run_study(schemes, grid, profile, config, jobs=args.jobs, progress=progress)
+    study = sweep.run_study(schemes, grid, profile, config, jobs=args.jobs, progress=progress)
     paths = report.write_outputs(study, args.out, plot=not args.no_plot)
     print(f"{total} conditions in {study.wall_time_s:.1f} s; best per scheme:", file=out)
     for s in study.schemes:

@@ -14,7 +14,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from pure_courses.study.braking import ConditionResult, StudyResult
+from pure_courses.study.braking_data import ConditionResult
+from pure_courses.study.sweep import StudyResult
 
 __all__ = [
     "METRICS",

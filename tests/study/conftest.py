@@ -7,7 +7,8 @@ import pytest
 pytest.importorskip("casadi")
 
 from pure_courses.body import load_profile
-from pure_courses.study.braking import StudyConfig, run_study
+from pure_courses.study.braking_data import StudyConfig
+from pure_courses.study.sweep import run_study
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,9 @@ import pytest
 
 from pure_courses.control import nominal_designs
 from pure_courses.model import OmniwheelMap, params_for_rider
-from pure_courses.study.braking import BrakingProblem, StudyConfig, replay, solve_chain
+from pure_courses.study.braking import BrakingProblem, StudyConfig
+from pure_courses.study.crosscheck import replay
+from pure_courses.study.sweep import solve_chain
 
 DESIGN = nominal_designs()[0]
 COARSE = StudyConfig(nodes_per_second=10)
