@@ -503,6 +503,7 @@ _TEXT_COLUMNS = (
     "scheme",
     "status",
     "error",
+    "run_status",
     "reason",
     "group",
     "experience",
