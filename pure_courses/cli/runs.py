@@ -484,7 +484,7 @@ def _batch(args: argparse.Namespace) -> int:
         return 0
     check_outputs(outputs)
     if args.resume and (out / "results.csv").exists():  # a file that cannot resume: one line
-        from pure_courses.batch import COLUMNS, _check_row
+        from pure_courses.batch.store import COLUMNS, _check_row
         from pure_courses.journal import read_journal
 
         read_journal(out / "results.csv", COLUMNS, _check_row)
@@ -565,7 +565,7 @@ def _write_summary(outcome, out: Path, console, cohort: bool = False) -> bool:
     both are written; returns whether one came meanwhile."""
     from rich.console import Console
 
-    from pure_courses.batch import _signals_deferred
+    from pure_courses.batch.executors import _signals_deferred
     from pure_courses.outputs import printable
     from pure_courses.report import write_summary
 

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-import pure_courses.batch as batch
+import pure_courses.batch.executors as batch
 from pure_courses.batch import expand, spec_from_options
 
 
