@@ -35,7 +35,7 @@ from pure_courses.config.base import (
 )
 from pure_courses.config.reader import Document, index_key
 from pure_courses.course import geometry as geo
-from pure_courses.course.schema import (
+from pure_courses.course.model import (
     Arena,
     Course,
     Goal,

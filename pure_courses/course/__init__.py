@@ -12,7 +12,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from pure_courses.course.schema import (
+from pure_courses.course.model import (
     Arena,
     Course,
     Goal,

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from pure_courses.config.course import load_course
-from pure_courses.course.schema import Course
+from pure_courses.course.model import Course
 from pure_courses.errors import ConfigError, PureCoursesError
 
 __all__ = ["COURSE_SUFFIXES", "ValidationResult", "list_courses", "validate_paths"]

@@ -1,7 +1,7 @@
 """Planar course geometry: polylines, distances, outlines and the mitred hallway expansion.
 
 Pure functions on plain tuples, in metres, world frame (x east, y north). Nothing here knows
-about YAML; :mod:`pure_courses.course.schema` calls it to build and check a course.
+about YAML; :mod:`pure_courses.course.model` calls it to build and check a course.
 """
 
 from __future__ import annotations
