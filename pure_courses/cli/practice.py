@@ -63,7 +63,7 @@ def _positive_seconds(text: str) -> float:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Add ``practice COURSE ...`` to the ``pure-courses`` subcommands."""
-    from pure_courses.cli.runs import add_output_options, add_rider_options
+    from pure_courses.cli.options import add_output_options, add_rider_options
     from pure_courses.view.options import add_video_options
 
     p = sub.add_parser(
@@ -106,7 +106,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run_practice(args: argparse.Namespace) -> int:
     """Build the simulation with the keyboard rider and ride it; 0 when the ride ends."""
     from pure_courses.body import load_profile
-    from pure_courses.cli.runs import sensitivities_from
+    from pure_courses.cli.options import sensitivities_from
     from pure_courses.runner import build_simulation, resolve_course
     from pure_courses.view.practice import NO_DISPLAY, PracticeSession, display_available
     from pure_courses.view.snapshot import parse_snapshot_spec

@@ -139,7 +139,7 @@ def test_ray_executor_gives_the_same_rows_as_local(batch_dir):
     proc = cli("batch", "spec.yaml", "--jobs", "2", "--executor", "ray", "--out", "ray",
                "--no-progress", cwd=batch_dir, timeout=600)  # fmt: skip
     assert rows(batch_dir / "ray") == rows(batch_dir / "local")
-    from pure_courses.cli.runs import _private_netns_prefix
+    from pure_courses.cli.batch import _private_netns_prefix
 
     if _private_netns_prefix() is not None:  # root with unshare: nothing listens beyond loopback
         assert "private network namespace" in proc.stderr
