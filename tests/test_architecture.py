@@ -220,3 +220,29 @@ def test_cli_help_does_not_load_the_heavy_packages():
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, f"building the CLI imported: {proc.stdout.strip()} {proc.stderr}"
+
+
+def test_setup_compiles_existing_modules_and_every_pxd_sits_beside_its_source():
+    import ast as _ast
+
+    setup = (PACKAGE.parent / "setup.py").read_text(encoding="utf-8")
+    tree = _ast.parse(setup)
+    compiled = next(
+        _ast.literal_eval(node.value)
+        for node in tree.body
+        if isinstance(node, _ast.Assign) and getattr(node.targets[0], "id", "") == "COMPILED"
+    )
+    missing = [m for m in compiled if m not in MODULES]
+    assert not missing, f"setup.py COMPILED names modules that do not exist: {missing}"
+    for pxd in PACKAGE.rglob("*.pxd"):
+        name = ".".join(pxd.relative_to(PACKAGE.parent).with_suffix("").parts)
+        assert pxd.with_suffix(".py").is_file(), f"{pxd} has no .py beside it"
+        assert name in compiled, f"{name} has a .pxd but is not in setup.py's COMPILED"
+        for cimported in _speedups_cimports(pxd):
+            assert cimported in compiled, f"{pxd.name} cimports {cimported}, not compiled"
+
+
+def _speedups_cimports(pxd: Path) -> list[str]:
+    import re
+
+    return re.findall(r"^from\s+(\S+)\s+cimport\b", pxd.read_text(), flags=re.MULTILINE)
