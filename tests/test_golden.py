@@ -142,3 +142,9 @@ def test_the_other_build_gives_the_same_digests():
         assert result["how"] == "pure Python"
     got = {c: tuple(v) for c, v in result["got"].items()}
     assert got == GOLDEN, f"child ran {result['how']}"
+
+
+if __name__ == "__main__":  # prints the digests of the current code, in GOLDEN's form
+    for name in sorted(p.stem for p in courses_dir().glob("*.yaml")):
+        frames_digest, card_digest, _ = digests(name)
+        print(f'    "{name}": (\n        "{frames_digest}",\n        "{card_digest}",\n    ),')
