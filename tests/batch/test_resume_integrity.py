@@ -301,6 +301,7 @@ def _tmpfs_available() -> bool:
 
 
 @pytest.mark.skipif(not _tmpfs_available(), reason="needs root to mount a small tmpfs")
+@pytest.mark.slow
 def test_a_really_full_disk_is_one_line_and_exit_2(full, tmp_path):
     root, _data, _rows = full
     disk = tmp_path / "disk"
