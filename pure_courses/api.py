@@ -257,7 +257,12 @@ def run(
     profile = load_profile(rider)
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ArgumentError("seed", f"expected a whole number, got {seed!r}")
-    name, options = load_policy_spec(str(policy))
+    try:
+        name, options = load_policy_spec(str(policy))
+    except ConfigError as err:
+        if err.file != "--policy":  # a policy file's fault names the file and key
+            raise
+        raise ArgumentError("policy", err.message) from None
     if name == "keyboard":
         if key_script is None:
             raise ArgumentError("key_script", "policy 'keyboard' needs a key script file")

@@ -503,6 +503,7 @@ _TEXT_COLUMNS = (
     "status",
     "error",
     "reason",
+    "run_status",
     "group",
     "experience",
 )

@@ -218,7 +218,7 @@ def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
     table = Table(title=title)
     for col in header:
         just = "left" if col in ("course", "rider", "scheme") else "right"
-        table.add_column(escape(col), justify=just)  # "[s]" is not rich markup
+        table.add_column(escape(col), justify=just, overflow="fold")  # "[s]": not markup
     for row in cells:
         table.add_row(*(_name(c) for c in row))  # user-given names: escaped, no markup
     return table
@@ -282,7 +282,7 @@ def plot_scores(rows: list[dict], path) -> str:
     used_status: set[str] = set()
     for ax, name in zip(axes[0], swept or [None], strict=True):
         if name is None:
-            labels = [" · ".join(line) for line in lines]
+            labels = [_plot_text(" · ".join(line)) for line in lines]
             stats = [
                 _mean_sd(
                     [

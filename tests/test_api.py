@@ -73,7 +73,7 @@ def test_sensitivities_and_rider_change_the_run():
         ({"course": "braking", "nu_p": 1.5}, "nu_p", "in [0, 1]"),
         ({"course": "braking", "nu_q": 0.5}, "nu_q", "sensitivities are nu, nu_p"),
         ({"course": "braking", "seed": 1.5}, "seed", "whole number"),
-        ({"course": "braking", "policy": "dancer"}, "policy", "valid:"),
+        ({"course": "braking", "policy": "dancer"}, "policy", "valid values:"),
         ({"course": "braking", "policy": "keyboard"}, "key_script", "key script"),
     ],
 )
@@ -128,7 +128,7 @@ def test_batch_from_a_spec_mapping_a_file_and_out(tmp_path):
     assert pure_courses.batch(path, jobs=1, output="arrow").num_rows == 1
     with pytest.raises(api.ArgumentError, match=r"^spec: give either"):
         pure_courses.batch(spec, courses=["braking"])
-    with pytest.raises(api.PureCoursesError, match=r"spec\.yaml: seeds: expected"):
+    with pytest.raises(api.PureCoursesError, match=r"spec\.yaml: seeds: must be"):
         path.write_text("courses: [braking]\nseeds: 0\n")
         pure_courses.batch(path)
     with pytest.raises(api.ArgumentError, match=r"^sweep: "):

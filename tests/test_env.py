@@ -149,7 +149,8 @@ def test_reward_is_progress_minus_the_cards_penalties():
     pens = env.course.scoring.penalties
     kinds = [i.kind for i in card.infractions if i.kind != "timeout"]
     assert sorted(infractions) == sorted(kinds) and kinds  # this ride collects some
-    weights = {"fall": 40.0, **{k: 100 * getattr(pens, k) for k in vars(pens)}}
+    # the course's fall/timeout penalties are the score's failure factor, not the reward's
+    weights = {**{k: 100 * getattr(pens, k) for k in vars(pens)}, "fall": 40.0}
     expected = 100 * card.terms["route_completion"] - sum(weights[k] for k in kinds)
     assert total == pytest.approx(expected, abs=1e-6)
     # other weights, the same ride

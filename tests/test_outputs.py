@@ -216,7 +216,9 @@ def test_hostile_course_names_print_safely(tmp_path):
     out = batch.stdout + batch.stderr
     assert batch.returncode == 0, out.decode(errors="replace")
     assert b"\x1b" not in out and b"Traceback" not in out
-    assert b"evil\\n\\x1b[2J[bold]x[red\\udcff" in batch.stdout  # in the summary table
+    shown = b"evil\\n\\x1b[2J[bold]x[red\\udcff"  # escaped, no markup read into it
+    assert b"evil\\n\\x1b" in batch.stdout  # in the summary table (the cell wraps the rest)
+    assert shown in (tmp_path / "o" / "summary.md").read_bytes()
     again = subprocess.run(  # the journal gives the same key back: nothing runs twice
         [*argv, "batch", "--courses", str(tmp_path / "*.yaml"), "--out", "o", "--resume"],
         cwd=tmp_path,

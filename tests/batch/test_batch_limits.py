@@ -25,9 +25,16 @@ def _refused(capsys, argv, needle):
 
 def test_a_spec_with_a_billion_seeds_is_refused_without_making_its_runs(batch_dir, capsys):
     spec = batch_dir / "spec.yaml"
-    spec.write_text(spec.read_text().replace("seeds: 1", "seeds: 1000000000"))
-    assert batch_size(load_batch_spec(spec)) == 12 * 10**9
-    err = _refused(capsys, ["batch", str(spec), "--out", str(batch_dir / "o")], "12,000,000,000")
+    text = spec.read_text()
+    spec.write_text(text.replace("seeds: 1", "seeds: 1000000000"))
+    _refused(capsys, ["batch", str(spec), "--out", str(batch_dir / "o")], "seeds: must be")
+    # within the spec's ranges, but 2 courses x (51 + 3) settings x 10,000 seeds
+    grid = ", ".join(f"{i / 50:g}" for i in range(51))
+    spec.write_text(
+        text.replace("seeds: 1", "seeds: 10000").replace("nu_p: [0.2, 0.5, 0.8]", f"nu_p: [{grid}]")
+    )
+    assert batch_size(load_batch_spec(spec)) == 2 * 54 * 10**4
+    err = _refused(capsys, ["batch", str(spec), "--out", str(batch_dir / "o")], "1,080,000")
     assert "at most 1,000,000 runs fit in one batch" in err
     assert not (batch_dir / "o").exists()
 
@@ -70,7 +77,7 @@ def test_sweeps_that_would_hang_or_double_are_one_line(batch_dir, capsys, sweep,
         (["--jobs", "12345678901234567890"], "--jobs: expected a whole number from 1 to 1024"),
         (["--jobs", "0"], "--jobs"),
         (["--riders", "nosuch"], "--riders: "),
-        (["--policy", "flying"], "--policy: unknown rider policy 'flying'"),
+        (["--policy", "flying"], "--policy: unknown value 'flying'"),
         (["--sweep", "nu_p=0:1:0.5", "--sweep", "nu_p=0.2"], "swept twice"),
     ],
 )

@@ -140,7 +140,7 @@ def test_sigterm_on_a_local_batch_stops_it_without_worker_tracebacks(batch_dir, 
 def test_sigkill_of_a_local_batch_leaves_no_workers(batch_dir, tag):
     from .conftest import COURSE
 
-    (batch_dir / "courses" / "long.yaml").write_text(COURSE.format(name="long", limit=3000.0))
+    (batch_dir / "courses" / "long.yaml").write_text(COURSE.format(name="long", limit=600.0))
     (batch_dir / "still.yaml").write_text("name: timeline\npoints: [[0, 0, 0, 0], [1, 0, 0, 0]]\n")
     args = ["batch", "--courses", "courses/long.yaml", "--seeds", "4", "--jobs", "2"]
     args += ["--policy", "still.yaml"]  # standing still until the time limit: long runs
@@ -166,17 +166,20 @@ def test_ctrl_c_during_run_still_writes_json_and_record(tmp_path, tag):
     course = tmp_path / "long.yaml"
     from .conftest import COURSE
 
-    course.write_text(COURSE.format(name="long", limit=3000.0))
+    course.write_text(COURSE.format(name="long", limit=600.0))
     (tmp_path / "still.yaml").write_text("name: timeline\npoints: [[0, 0, 0, 0], [1, 0, 0, 0]]\n")
     args = ["run", str(course), "--policy", "still.yaml", "--json", "out/card.json"]
     proc = _start([*args, "--record", "out/run.rec", "--quiet"], tmp_path)
-    time.sleep(4.0)  # standing still for 3000 s simulated takes far longer than this
+    deadline = time.time() + 60  # the outputs' folder is made once the checks pass, before the run
+    while not (tmp_path / "out").exists() and time.time() < deadline:
+        time.sleep(0.05)
+    time.sleep(0.5)  # standing still for 600 s simulated takes several seconds
     os.killpg(proc.pid, signal.SIGINT)
     _out, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "Traceback" not in err and "run: interrupted at t = " in err
     assert "--json, --record written" in err
     card = json.loads((tmp_path / "out" / "card.json").read_text())
-    assert card["reason"] == "request" and 0 < card["time_s"] < 3000
+    assert card["reason"] == "quit" and 0 < card["time_s"] < 600
     again = cli("replay", "out/run.rec", "--score", cwd=tmp_path)
     assert json.loads(again.stdout)["time_s"] == pytest.approx(card["time_s"])

@@ -137,7 +137,7 @@ def test_profile_human_section_round_trips_and_refuses_faults():
     assert p.human.tuned_for("HACS3") == {"nu_p": 0.4, "nu_i": 0.05}
     for bad, where in (
         ({"brake_efort": 0.6}, "human.brake_efort: unknown key; did you mean 'brake_effort'?"),
-        ({"brake_effort": 2}, "human.brake_effort: must be in [0.05, 1]"),
+        ({"brake_effort": 2}, "human.brake_effort: must be between 0.05 and 1, got 2"),
         ({"tuned": {"hacs3": {"nu_x": 0.1}}}, "human.tuned.hacs3.nu_x: unknown"),
     ):
         d["human"] = bad

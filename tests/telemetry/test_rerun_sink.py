@@ -327,7 +327,8 @@ def test_the_score_card_passed_at_the_end_and_late_infractions(tmp_path):
 
     card = {
         "completed": False,
-        "reason": "request",
+        "reason": "quit",
+        "status": "quit",
         "score": 81.0,
         "time_s": 0.2,
         "terms": {"route_completion": 0.9, "missed_checkpoint": 0.9},

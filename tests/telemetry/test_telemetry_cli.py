@@ -201,17 +201,15 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-def test_run_to_an_unwritable_rrd_still_prints_the_card(tmp_path, capsys):
+def test_run_to_an_unwritable_rrd_is_refused_before_the_run(tmp_path, capsys):
     taken = tmp_path / "taken.rrd"
     taken.mkdir()  # a directory where the file would go
     card_path = tmp_path / "card.json"
     assert _main(["run", "braking", "--rerun", str(taken), "--json", str(card_path)]) == 2
     out, err = capsys.readouterr()
-    assert "Score" in out or "score" in out  # the card was printed
-    assert json.loads(card_path.read_text())["reason"]  # and written
+    assert out == "" and not card_path.exists()  # checked before any work starts
     assert err.count("\n") == 1 and "Traceback" not in err
-    assert f"{taken}: cannot write the recording (" in err
-    assert "the run was not recorded" in err
+    assert "--rerun" in err and str(taken) in err and "directory" in err
 
 
 def test_run_connecting_to_nobody_still_prints_the_card(tmp_path, capsys):

@@ -141,6 +141,21 @@ def test_no_display_is_one_line_and_exit_2(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+def _wait_for_cpu(pid: int, seconds: float) -> None:
+    """Wait until process ``pid`` has used ``seconds`` of CPU (a point in its work, whatever
+    the machine's load)."""
+    import os
+    import time
+
+    tick = os.sysconf("SC_CLK_TCK")
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / tick >= seconds:
+            return
+        time.sleep(0.02)
+
+
 def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     import os
     import signal
@@ -148,12 +163,12 @@ def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     import sys
     import time
 
-    script = write_script(tmp_path, "[{t: 0.5, down: w}]\n")
+    script = write_script(tmp_path, "[{t: 0.5, down: w}, {t: 1.0, up: w}]\n")  # then stand
     out = tmp_path / "card.json"
     rec = tmp_path / "ride.json"
     (tmp_path / "slow.yaml").write_text(  # a long course, so the ride is still going at SIGINT
         "name: long\narena: {min: [0, 0], max: [4, 400]}\nstart: {x: 2, y: 1}\n"
-        "time_limit_s: 3000\nroute: [[2, 1], [2, 399]]\ngoal: {center: [2, 399], radius: 0.3}\n"
+        "time_limit_s: 600\nroute: [[2, 1], [2, 399]]\ngoal: {center: [2, 399], radius: 0.3}\n"
     )
     proc = subprocess.Popen(
         [sys.executable, "-m", "pure_courses.cli", "practice", "slow.yaml", "--headless",
@@ -161,7 +176,7 @@ def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ),
     )  # fmt: skip
-    time.sleep(4.0)
+    _wait_for_cpu(proc.pid, 1.5)  # past start-up (~0.7 s); 600 s simulated take ~3 s more
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
