@@ -161,7 +161,6 @@ def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     import signal
     import subprocess
     import sys
-    import time
 
     script = write_script(tmp_path, "[{t: 0.5, down: w}, {t: 1.0, up: w}]\n")  # then stand
     out = tmp_path / "card.json"
