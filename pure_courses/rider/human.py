@@ -89,6 +89,9 @@ class HumanBraking:
         the forward range per second (up to the whole range); after ``accel_patience_s`` of
         green the same is added to what the speed loop asks (so a scheme that answers slowly
         still gets over the threshold) [1/s].
+    accel_stall_mps2 : float
+        Once eased off, a felt acceleration below this before the light turns red makes the
+        rider lean further (at ``accel_build_per_s``) [m/s²].
     accel_patience_s : float
         Green time after which the rider adds to the speed loop's lean [s].
     accel_lean_rate_fraction : float
@@ -103,8 +106,13 @@ class HumanBraking:
     brake_lean_rate_fraction : float
         Share of the maximum lean rate the brake lean moves at; sets the hip torque used [1].
     lane_decel_mps2 : float
-        Deceleration the rider counts on when judging the lane left [m/s²]: once the speed
-        would need more to stop before the route's end, it brakes as hard as the body allows.
+        Deceleration the rider counts on, once the device answers, when judging the lane left
+        [m/s²] (see :meth:`BrakingRider.stop_distance`).
+    device_lag_s : float
+        Time the rider has learnt the device takes to answer a backward lean [s]: the ballbot
+        first rolls on (faster) to tip back, so the speed does not fall for about this long.
+    lane_margin_m : float
+        Lane the rider keeps in hand beyond its own stopping-distance estimate [m].
     stop_speed_mps : float
         Below this speed the rider counts itself stopped and sits upright [m/s].
     """
@@ -114,7 +122,8 @@ class HumanBraking:
     min_reaction_s: float = 0.12
     accel_mps2: float = 0.4
     accel_lean_fraction: float = 0.5
-    accel_ease_at: float = 0.85
+    accel_ease_at: float = 0.95
+    accel_stall_mps2: float = 0.2
     accel_patience_s: float = 3.0
     accel_build_per_s: float = 0.3
     accel_lean_rate_fraction: float = 0.5
@@ -123,6 +132,8 @@ class HumanBraking:
     brake_gain_rad_per_mps: float = 0.6
     brake_lean_rate_fraction: float = 0.7
     lane_decel_mps2: float = 1.5
+    device_lag_s: float = 0.8
+    lane_margin_m: float = 0.3
     stop_speed_mps: float = 0.05
 
 
@@ -134,6 +145,7 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
     "accel_mps2": ("m/s^2", 0.05, 5.0),
     "accel_lean_fraction": ("1", 0.05, 1.0),
     "accel_ease_at": ("1", 0.0, 1.5),
+    "accel_stall_mps2": ("m/s^2", 0.0, 5.0),
     "accel_patience_s": ("s", 0.0, 30.0),
     "accel_build_per_s": ("1/s", 0.0, 2.0),
     "accel_lean_rate_fraction": ("1", 0.05, 1.0),
@@ -142,6 +154,8 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
     "brake_gain_rad_per_mps": ("rad/(m/s)", 0.0, 5.0),
     "brake_lean_rate_fraction": ("1", 0.05, 1.0),
     "lane_decel_mps2": ("m/s^2", 0.05, 5.0),
+    "device_lag_s": ("s", 0.0, 3.0),
+    "lane_margin_m": ("m", 0.0, 2.0),
     "stop_speed_mps": ("m/s", 0.005, 0.5),
 }
 
@@ -157,13 +171,10 @@ NOVICE_RULES: dict[str, float] = {
     "brake_effort": 0.85,  # less of the range dared
     "brake_lean_rate_fraction": 0.75,  # slower, less decisive lean
 }
-# Manual wheelchair users (pilot): the same shares of their own range, rate and torque while
-# braking, but a gentler acceleration eased off earlier (less trunk range in reserve to brake
-# with). Magnitudes set by the pilot fact "the wheelchair user braked shorter and quicker".
-WHEELCHAIR_RULES: dict[str, float] = {
-    "accel_lean_fraction": 2.0 / 3.0,
-    "accel_ease_at": 0.8,
-}
+# Manual wheelchair users: the same shares of their own, smaller, range, rate and torque (the
+# body model carries the difference). An earlier gentler-acceleration rule left them short of
+# 1.4 m/s in the lane (rider_models/README.md); no rule is needed for the pilot facts now.
+WHEELCHAIR_RULES: dict[str, float] = {}
 AGE_REACTION_FROM_Y = 50.0  # [y] simple reaction time changes little before this age ...
 AGE_REACTION_S_PER_Y = 0.0015  # [s/y] ... and slows by about this much per year after it
 
@@ -320,6 +331,7 @@ class BrakingRider:
         self.accel_rate = params.accel_lean_rate_fraction * rate
         self.brake_rate = params.brake_lean_rate_fraction * rate
         self.gain = params.brake_gain_rad_per_mps * hi / NOMINAL_LEAN_FORWARD_RAD
+        self.delay = profile.reaction_delay_s
         draw = rng.gauss(params.light_reaction_s, params.light_reaction_sd_s)
         self.reaction_s = max(params.min_reaction_s, draw)
         self.state = "green"
@@ -333,6 +345,14 @@ class BrakingRider:
         self.t_red: float | None = None
         self.t_brake: float | None = None
         self.v_brake = 0.0
+
+    def stop_distance(self, speed: float, seen: bool = False) -> float:
+        """The rider's own estimate of the lane [m] it needs to stop from ``speed`` [m/s]:
+        rolling on through its reaction (the light's too when ``seen``) and the device's lag,
+        then slowing at ``lane_decel_mps2``, plus ``lane_margin_m``."""
+        p = self.params
+        dead = self.delay + p.device_lag_s + (self.reaction_s if seen else 0.0)
+        return speed * dead + speed**2 / (2.0 * p.lane_decel_mps2) + p.lane_margin_m
 
     def _toward(self, target: float, rate: float, dt: float) -> float:
         step = rate * dt
@@ -372,12 +392,16 @@ class BrakingRider:
         if self.state in ("green", "react"):
             if self.t_go is None:
                 self.t_go = t
+            eased = speed >= p.accel_ease_at * self.threshold
             if self.state == "green":
                 if self.accel_f < p.accel_mps2:  # not yet going as briskly as the rider likes
                     self.extra += p.accel_build_per_s * dt
-                if t - self.t_go > p.accel_patience_s:  # a scheme that answers slowly
+                # Lean further when the speed stops growing short of the light (or a scheme
+                # answers slowly): a person waiting for red does not settle below it.
+                stalled = eased and self.accel_f < p.accel_stall_mps2
+                if stalled or t - self.t_go > p.accel_patience_s:
                     self.late += p.accel_build_per_s * dt
-            if speed < p.accel_ease_at * self.threshold:
+            if not eased:
                 firm = min(1.0, p.accel_lean_fraction + self.extra) * self.lean_fwd_max
                 return self._toward(max(cruise_lean, firm), self.accel_rate, dt)
             target = min(self.lean_fwd_max, cruise_lean + self.late * self.lean_fwd_max)
@@ -385,7 +409,8 @@ class BrakingRider:
         if speed < p.stop_speed_mps:
             self.state = "stopped"
             return math.nan
-        if speed**2 > 2.0 * p.lane_decel_mps2 * max(lane_m, 0.0):
+        lane_short = lane_m < self.stop_distance(speed)
+        if self.state == "abort" or lane_short:
             # The lane's end comes nearer than the aimed-at stop: as hard as the body allows.
             return self._toward(self.lean_back_body, self.rate_body, dt)
         # Keep to the aimed-at deceleration: lean back by the speed in excess of the plan.
@@ -417,10 +442,9 @@ def human_brake_lean(policy: Any, p: Any, lean_f: float, dt: float) -> float:
     ``lean_f`` is what the policy's speed loop asks for; it is kept once the rider has stopped
     (the loop then holds still at zero speed). The policy's ``phase`` follows the state.
     """
-    g = policy.gains
     remaining = policy.route.length - policy.s
-    room = remaining > p.speed**2 / (2.0 * g.abort_decel_mps2) + g.abort_margin_m
     human: BrakingRider = policy.human
+    room = remaining > human.stop_distance(p.speed)
     lean = human.lean_f(p.t, p.speed, any(p.indicator_red), room, remaining, lean_f, dt)
     policy.phase = _PHASE[human.state]
     return lean_f if math.isnan(lean) else lean

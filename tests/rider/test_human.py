@@ -64,6 +64,16 @@ def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     assert _mean(ab, "max_phri_nm") > _mean(mw, "max_phri_nm")
 
 
+@pytest.mark.parametrize("name", ["experienced", "novice-abi", "novice-mwcu"])
+def test_pilots_and_novices_stop_inside_the_lane_on_hacs3(name):
+    # The published riders all stopped inside the taped lane: no tape crossing, every trial.
+    for ind in load_cohort(ROOT / "cohorts" / f"{name}.yaml").individuals:
+        for card in _trials(ind.profile(), "hacs3"):
+            assert card.completed, (ind.id, card.reason)
+            kinds = [i.kind for i in card.infractions]
+            assert "tape_crossing" not in kinds, (ind.id, card.infractions)
+
+
 SCHEMES = ("hics1", "hics2", "hacs1", "hacs2", "hacs3")
 
 
