@@ -89,6 +89,8 @@ class HumanBraking:
         the forward range per second (up to the whole range); after ``accel_patience_s`` of
         green the same is added to what the speed loop asks (so a scheme that answers slowly
         still gets over the threshold) [1/s].
+    accel_ease_hold : float
+        Share of its lean the rider keeps once eased off (or the speed loop's, if more) [1].
     accel_stall_mps2 : float
         Once eased off, a felt acceleration below this before the light turns red makes the
         rider lean further (at ``accel_build_per_s``) [m/s²].
@@ -124,6 +126,7 @@ class HumanBraking:
     accel_lean_fraction: float = 0.5
     accel_ease_at: float = 0.95
     accel_stall_mps2: float = 0.2
+    accel_ease_hold: float = 0.8
     accel_patience_s: float = 3.0
     accel_build_per_s: float = 0.3
     accel_lean_rate_fraction: float = 0.5
@@ -146,6 +149,7 @@ FIELD_RANGES: dict[str, tuple[str, float, float]] = {
     "accel_lean_fraction": ("1", 0.05, 1.0),
     "accel_ease_at": ("1", 0.0, 1.5),
     "accel_stall_mps2": ("m/s^2", 0.0, 5.0),
+    "accel_ease_hold": ("1", 0.0, 1.0),
     "accel_patience_s": ("s", 0.0, 30.0),
     "accel_build_per_s": ("1/s", 0.0, 2.0),
     "accel_lean_rate_fraction": ("1", 0.05, 1.0),
@@ -342,6 +346,8 @@ class BrakingRider:
         self.accel_f = 0.0  # [m/s²] the acceleration the rider feels (low-pass)
         self.extra = 0.0  # [share of the forward range] added to the firm lean while green
         self.late = 0.0  # ... and to the speed loop's lean after accel_patience_s
+        self.lean_eased: float | None = None  # [rad] the lean kept once eased off
+        self.cue: str | None = None  # what started the stop: "light" (red seen) or "lane"
         self.t_red: float | None = None
         self.t_brake: float | None = None
         self.v_brake = 0.0
@@ -387,8 +393,10 @@ class BrakingRider:
                 self.state, self.t_red = "react", t
             elif not room:
                 self.state, self.t_brake, self.v_brake = "abort", t, speed
+                self.cue = "lane"
         if self.state == "react" and t - self.t_red >= self.reaction_s:
             self.state, self.t_brake, self.v_brake = "brake", t, speed
+            self.cue = "light"
         if self.state in ("green", "react"):
             if self.t_go is None:
                 self.t_go = t
@@ -404,8 +412,12 @@ class BrakingRider:
             if not eased:
                 firm = min(1.0, p.accel_lean_fraction + self.extra) * self.lean_fwd_max
                 return self._toward(max(cruise_lean, firm), self.accel_rate, dt)
-            target = min(self.lean_fwd_max, cruise_lean + self.late * self.lean_fwd_max)
-            return self._toward(target, self.accel_rate, dt)
+            if self.lean_eased is None:
+                self.lean_eased = p.accel_ease_hold * self.lean
+            # Eased: keep a share of the lean that got it here (the speed loop alone would
+            # settle short of the light), plus what a stalled speed has added.
+            ride = max(cruise_lean, self.lean_eased) + self.late * self.lean_fwd_max
+            return self._toward(min(self.lean_fwd_max, ride), self.accel_rate, dt)
         if speed < p.stop_speed_mps:
             self.state = "stopped"
             return math.nan

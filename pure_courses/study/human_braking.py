@@ -30,7 +30,19 @@ METRICS = {
     "braking_time_s": "braking time (s)",
 }
 TUNE_COURSES = ("braking", "turn-left-0.9")
-COLUMNS = ("cohort", "id", "group", "experience", "sex", "trial", "seed", "completed", *METRICS)
+COLUMNS = (
+    "cohort",
+    "id",
+    "group",
+    "experience",
+    "sex",
+    "trial",
+    "seed",
+    "completed",
+    "in_lane",
+    "braked_on",
+    *METRICS,
+)
 
 
 @dataclass
@@ -82,6 +94,9 @@ def _individual(task: tuple) -> list[dict]:
             trial=k + 1,
             seed=seed,
             completed=card.completed,
+            in_lane=not any(i.kind == "tape_crossing" for i in card.infractions),
+            # "light": braked on seeing red; "lane": the lane ran out first (the rider's check)
+            braked_on=getattr(sim.policy.human, "cue", None) or "",
         )
         row.update({m: card.metrics.get(m) for m in METRICS})
         rows.append(row)
@@ -168,17 +183,24 @@ def _table(per_ind, rows, scheme, trials, tuned) -> str:
         f"# Human braking study ({scheme.upper()}, {trials} trial(s) each"
         f"{', sensitivities tuned per individual' if tuned else ', profile sensitivities'})",
         "",
-        "Mean ± sd over the individuals' means (completed trials only).",
+        "Mean ± sd over the individuals' means (completed trials only). In lane: no tape"
+        " crossing; braked on red: the stop began on seeing the light (otherwise the rider's"
+        " lane check began it before the light turned red).",
         "",
-        "| group | n | completed | " + " | ".join(METRICS.values()) + " |",
-        "|---" * (3 + len(METRICS)) + "|",
+        "| group | n | completed | in lane | braked on red | "
+        + " | ".join(METRICS.values())
+        + " |",
+        "|---" * (5 + len(METRICS)) + "|",
     ]
     for g in groups:
         ids = [i for i, d in per_ind.items() if d["group"] == g]
         done = [r for r in rows if _group_of(r) == g]
         ok = sum(bool(r["completed"]) for r in done)
         cells = [_stats([per_ind[i][m] for i in ids if per_ind[i][m] is not None]) for m in METRICS]
-        lines.append(f"| {g} | {len(ids)} | {ok}/{len(done)} | " + " | ".join(cells) + " |")
+        lane = sum(bool(r["in_lane"]) for r in done)
+        red = sum(r["braked_on"] == "light" for r in done)
+        counts = f"{ok}/{len(done)} | {lane}/{len(done)} | {red}/{len(done)}"
+        lines.append(f"| {g} | {len(ids)} | {counts} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
