@@ -13,7 +13,9 @@ rules. The torso layer (§6.2) still adds the profile's ``reaction_delay_s`` to 
 
 Per run, :class:`BrakingRider` is the state machine the scripted policy calls once per tick on
 the braking course: ``green`` → ``react`` (red, not yet seen) → ``brake`` → ``stopped``, or
-``abort`` when the lane runs out before the light turns red.
+``abort`` when the lane left is no more than the rider's own estimate of its stopping distance
+(:meth:`BrakingRider.stop_distance`) before the light has turned red; ``cue`` records which of
+the two began the stop.
 
 A profile may carry an optional ``human`` section (:func:`parse_human_section`)::
 
@@ -81,9 +83,10 @@ class HumanBraking:
     accel_lean_fraction : float
         Forward lean the rider starts from while green, as a share of the forward range [1].
     accel_ease_at : float
-        Share of the threshold speed at which the rider eases off the firm lean onto the
-        scripted speed loop (which rides toward 1.15 x the threshold); with the reaction time
-        and the device's lag this sets the overshoot past the threshold [1].
+        Share of the threshold speed at which the rider eases off the firm lean (to
+        ``accel_ease_hold`` of it, or the scripted speed loop's lean toward 1.15 x the
+        threshold if more); with the reaction time and the device's lag this sets the
+        overshoot past the threshold [1].
     accel_build_per_s : float
         How fast the rider leans further while it does not feel ``accel_mps2``, as a share of
         the forward range per second (up to the whole range); after ``accel_patience_s`` of
