@@ -55,6 +55,24 @@ def test_pilots_hacs3_braking_time_and_distance_match_the_study(hacs3):
     assert abs(dist_m - 2.1) <= 0.35, dist_m
 
 
+def test_able_bodied_pilot_brakes_on_the_light_on_hacs3(pilots):
+    for seed in SEEDS:
+        sim = build_simulation(resolve_course("braking"), pilots["ab"], "hacs3", None, seed)
+        sim.run()
+        assert sim.policy.human.cue == "light", seed
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: the wheelchair pilot's stop begins on its lane check (README)",
+)
+def test_wheelchair_pilot_brakes_on_the_light_on_hacs3(pilots):
+    for seed in SEEDS:
+        sim = build_simulation(resolve_course("braking"), pilots["mw"], "hacs3", None, seed)
+        sim.run()
+        assert sim.policy.human.cue == "light", seed
+
+
 def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     ab, mw = hacs3["ab"], hacs3["mw"]
     assert _mean(mw, "braking_distance_m") < _mean(ab, "braking_distance_m")
@@ -87,7 +105,10 @@ def test_both_pilots_complete_braking_with_all_five_schemes(five):
         assert all(c.completed for cs in cards.values() for c in cs)
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: the wheelchair pilot crosses with HICS-2 and HACS-2 (README)",
+)
 def test_both_pilots_stop_inside_the_lane_with_all_five_schemes(five):
     for cards in five.values():
         assert all(not c.infractions for cs in cards.values() for c in cs)
@@ -108,7 +129,10 @@ def test_rom_and_moment_hacs1_and_hacs3_below_hacs2(five, who, key):
     assert max(m["hacs1"], m["hacs3"]) < m["hacs2"], m
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: at the profile's nu_P HACS-1 needs more forward lean (README)",
+)
 def test_rom_and_moment_hacs1_lowest_of_all_five(five):
     for cards in five.values():
         for key in ("torso_rom_deg", "max_phri_nm"):
