@@ -159,6 +159,7 @@ def _per_individual(rows: list[dict]) -> dict[str, dict]:
         d = out.setdefault(r["id"], {"group": _group_of(r), "rows": []})
         d["rows"].append(r)
     for d in out.values():
+        d["on_light"] = sum(r.get("braked_on") == "light" for r in d["rows"]) / len(d["rows"])
         for m in METRICS:
             vals = [r[m] for r in d["rows"] if r[m] is not None]
             d[m] = statistics.mean(vals) if vals else None
@@ -214,11 +215,15 @@ def _figure(per_ind, path: Path, scheme: str) -> Path:
     fig, axes = plt.subplots(1, len(METRICS), figsize=(3.1 * len(METRICS), 3.6))
     for ax, (m, label) in zip(axes, METRICS.items(), strict=True):
         for x, g in enumerate(groups):
-            vals = [d[m] for d in per_ind.values() if d["group"] == g and d[m] is not None]
+            inds = [d for d in per_ind.values() if d["group"] == g and d[m] is not None]
+            vals = [d[m] for d in inds]
             if not vals:
                 continue
-            jitter = [x + 0.08 * (k - (len(vals) - 1) / 2) for k in range(len(vals))]
-            ax.plot(jitter, vals, "o", color=f"C{x}", alpha=0.7, ms=5)
+            for k, d in enumerate(inds):
+                # Filled: most trials' stop began on the red light; hollow: on the lane check.
+                face = f"C{x}" if d["on_light"] > 0.5 else "none"
+                xk = x + 0.08 * (k - (len(vals) - 1) / 2)
+                ax.plot([xk], [d[m]], "o", color=f"C{x}", mfc=face, alpha=0.8, ms=5)
             sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
             ax.errorbar(
                 [x + 0.35], [statistics.mean(vals)], yerr=[sd], fmt="s", color="k", capsize=4
@@ -227,7 +232,8 @@ def _figure(per_ind, path: Path, scheme: str) -> Path:
         ax.set_title(label, fontsize=9)
         ax.set_xlim(-0.5, len(groups) - 0.2)
     fig.suptitle(
-        f"Human braking study ({scheme.upper()}): individuals (dots), mean ± sd (black)",
+        f"Human braking study ({scheme.upper()}): individuals (dots: filled = stop began on the"
+        " red light, hollow = on the rider's lane check), mean ± sd (black)",
         fontsize=10,
     )
     fig.tight_layout()
