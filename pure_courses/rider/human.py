@@ -355,12 +355,12 @@ class BrakingRider:
         self.t_brake: float | None = None
         self.v_brake = 0.0
 
-    def stop_distance(self, speed: float, seen: bool = False) -> float:
+    def stop_distance(self, speed: float) -> float:
         """The rider's own estimate of the lane [m] it needs to stop from ``speed`` [m/s]:
-        rolling on through its reaction (the light's too when ``seen``) and the device's lag,
-        then slowing at ``lane_decel_mps2``, plus ``lane_margin_m``."""
+        rolling on through its reaction delay and the device's lag, then slowing at
+        ``lane_decel_mps2``, plus ``lane_margin_m``."""
         p = self.params
-        dead = self.delay + p.device_lag_s + (self.reaction_s if seen else 0.0)
+        dead = self.delay + p.device_lag_s
         return speed * dead + speed**2 / (2.0 * p.lane_decel_mps2) + p.lane_margin_m
 
     def _toward(self, target: float, rate: float, dt: float) -> float:

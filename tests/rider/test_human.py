@@ -225,3 +225,23 @@ def test_cohort_loader_one_line_errors(tmp_path):
         with pytest.raises(ConfigError, match=pattern) as info:
             load_cohort(f)
         assert "\n" not in str(info.value) and str(info.value).startswith(str(f))
+
+
+def test_lane_check_uses_the_riders_own_stopping_estimate(pilots):
+    # The wheelchair pilot's stop begins on its lane check: a rider who counts on a slower
+    # device (longer lag) begins it earlier and ends further from the lane's end.
+    course = resolve_course("braking")
+
+    def ride(profile):
+        sim = build_simulation(course, profile, "hacs3", None, 0)
+        sim.run()
+        human = sim.policy.human
+        return human.cue, human.t_brake, sim.policy.route.length - sim.policy.s
+
+    d = pilots["mw"].to_dict()
+    d["human"] = {"device_lag_s": 1.2}
+    cue, t_default, left_default = ride(pilots["mw"])
+    cue_slow, t_slow, left_slow = ride(parse_profile(d))
+    assert cue == cue_slow == "lane"
+    assert t_slow < t_default and left_slow > left_default + 0.1
+    assert left_default > 0.0  # ... and the default stops before the route's end
