@@ -55,6 +55,24 @@ def test_pilots_hacs3_braking_time_and_distance_match_the_study(hacs3):
     assert abs(dist_m - 2.1) <= 0.35, dist_m
 
 
+def test_able_bodied_pilot_brakes_on_the_light_on_hacs3(pilots):
+    for seed in SEEDS:
+        sim = build_simulation(resolve_course("braking"), pilots["ab"], "hacs3", None, seed)
+        sim.run()
+        assert sim.policy.human.cue == "light", seed
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: the wheelchair pilot's stop begins on its lane check (README)",
+)
+def test_wheelchair_pilot_brakes_on_the_light_on_hacs3(pilots):
+    for seed in SEEDS:
+        sim = build_simulation(resolve_course("braking"), pilots["mw"], "hacs3", None, seed)
+        sim.run()
+        assert sim.policy.human.cue == "light", seed
+
+
 def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     ab, mw = hacs3["ab"], hacs3["mw"]
     assert _mean(mw, "braking_distance_m") < _mean(ab, "braking_distance_m")
@@ -62,6 +80,16 @@ def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     # ... while the able-bodied rider uses more lean and a larger interaction moment
     assert _mean(ab, "torso_rom_deg") > _mean(mw, "torso_rom_deg")
     assert _mean(ab, "max_phri_nm") > _mean(mw, "max_phri_nm")
+
+
+@pytest.mark.parametrize("name", ["experienced", "novice-abi", "novice-mwcu"])
+def test_pilots_and_novices_stop_inside_the_lane_on_hacs3(name):
+    # The published riders all stopped inside the taped lane: no tape crossing, every trial.
+    for ind in load_cohort(ROOT / "cohorts" / f"{name}.yaml").individuals:
+        for card in _trials(ind.profile(), "hacs3"):
+            assert card.completed, (ind.id, card.reason)
+            kinds = [i.kind for i in card.infractions]
+            assert "tape_crossing" not in kinds, (ind.id, card.infractions)
 
 
 SCHEMES = ("hics1", "hics2", "hacs1", "hacs2", "hacs3")
@@ -77,7 +105,10 @@ def test_both_pilots_complete_braking_with_all_five_schemes(five):
         assert all(c.completed for cs in cards.values() for c in cs)
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: the wheelchair pilot crosses with HICS-2 and HACS-2 (README)",
+)
 def test_both_pilots_stop_inside_the_lane_with_all_five_schemes(five):
     for cards in five.values():
         assert all(not c.infractions for cs in cards.values() for c in cs)
@@ -98,7 +129,10 @@ def test_rom_and_moment_hacs1_and_hacs3_below_hacs2(five, who, key):
     assert max(m["hacs1"], m["hacs3"]) < m["hacs2"], m
 
 
-@pytest.mark.xfail(strict=True, reason="not reproduced: see rider_models/README.md (human braking)")
+@pytest.mark.xfail(
+    strict=True,
+    reason="not reproduced: at the profile's nu_P HACS-1 needs more forward lean (README)",
+)
 def test_rom_and_moment_hacs1_lowest_of_all_five(five):
     for cards in five.values():
         for key in ("torso_rom_deg", "max_phri_nm"):
@@ -191,3 +225,23 @@ def test_cohort_loader_one_line_errors(tmp_path):
         with pytest.raises(ConfigError, match=pattern) as info:
             load_cohort(f)
         assert "\n" not in str(info.value) and str(info.value).startswith(str(f))
+
+
+def test_lane_check_uses_the_riders_own_stopping_estimate(pilots):
+    # The wheelchair pilot's stop begins on its lane check: a rider who counts on a slower
+    # device (longer lag) begins it earlier and ends further from the lane's end.
+    course = resolve_course("braking")
+
+    def ride(profile):
+        sim = build_simulation(course, profile, "hacs3", None, 0)
+        sim.run()
+        human = sim.policy.human
+        return human.cue, human.t_brake, sim.policy.route.length - sim.policy.s
+
+    d = pilots["mw"].to_dict()
+    d["human"] = {"device_lag_s": 1.2}
+    cue, t_default, left_default = ride(pilots["mw"])
+    cue_slow, t_slow, left_slow = ride(parse_profile(d))
+    assert cue == cue_slow == "lane"
+    assert t_slow < t_default and left_slow > left_default + 0.1
+    assert left_default > 0.0  # ... and the default stops before the route's end
