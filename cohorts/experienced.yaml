@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/cohort.schema.json
 # Cohort file (pure_courses/cohort.py; format in cohorts/README.md). The two experienced pilot
 # riders of the published study (more than five hours on PURE). Sex of the wheelchair user is
 # not stated there (assumed male); ROM and strength are the shipped profiles' (nominal and

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/cohort.schema.json
 # Cohort file (pure_courses/cohort.py; format in cohorts/README.md). Six able-bodied novices,
 # three women and three men, inside the published ranges (50-79 kg, 1.60-1.78 m). Torso ROM is
 # sagittal (forward + backward) in degrees, strength the maximum hip torque in N m: assumed

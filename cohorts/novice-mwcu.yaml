@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../schemas/cohort.schema.json
 # Cohort file (pure_courses/cohort.py; format in cohorts/README.md). Six manual wheelchair users
 # new to PURE, three women and three men, inside the published ranges (50-79 kg, 1.60-1.78 m).
 # Torso ROM and strength: assumed values around the wheelchair users' ~25 deg / ~55 N m of

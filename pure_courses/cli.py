@@ -44,7 +44,7 @@ The course format is documented in courses/README.md. Exit codes: 0 success, 2 a
 
 # --- validate ---------------------------------------------------------------------------------
 
-_KINDS = ("course", "profile", "batch", "keys", "policy", "record", "drivetrain")
+_KINDS = ("course", "profile", "batch", "keys", "policy", "record", "drivetrain", "cohort")
 
 
 def _add_validate(sub: argparse._SubParsersAction) -> None:

@@ -45,6 +45,8 @@ def detect_kind(data: Any) -> str | None:
         return "record"
     if "courses" in keys:
         return "batch"
+    if "individuals" in keys:
+        return "cohort"
     if keys & {"arena", "route", "goal", "start", "walls", "hallways"}:
         return "course"
     if keys & {"torso", "mass_kg", "height_m", "group", "experience", "neuromuscular"}:
@@ -65,6 +67,7 @@ _PLACES = (
     ("spec", "batch"),
     ("polic", "policy"),
     ("record", "record"),
+    ("cohort", "cohort"),
 )
 
 
@@ -102,6 +105,11 @@ def _check(path: Path, kind: str, doc: Document | None) -> str:
             key = next((k for k in ("key_script", "recording") if k in options), "")
             raise ConfigError(str(path), key, str(err)) from None
         return name
+    if kind == "cohort":
+        from pure_courses.cohort import load_cohort
+
+        cohort = load_cohort(path)
+        return f"{cohort.name}, {len(cohort.individuals)} individuals"
     if kind == "drivetrain":
         from pure_courses.model.params import load_drivetrain
 

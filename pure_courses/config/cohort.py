@@ -6,15 +6,25 @@ profile it rides with.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import ClassVar, Literal
 
-from pydantic import model_validator
+import yaml
+from pydantic import PrivateAttr, model_validator
 
 from pure_courses.config.base import Section, fault, field, items, number, text
+from pure_courses.rider.human import age_reaction_s, derive_braking
+from pure_courses.rider.profile import RiderProfile, load_profile, parse_profile
 
-__all__ = ["MAX_INDIVIDUALS", "CohortFile", "IndividualFile"]
+__all__ = ["MAX_INDIVIDUALS", "TEMPLATES", "CohortFile", "IndividualFile"]
 
 MAX_INDIVIDUALS = 1000
+TEMPLATES = {  # (group, experience) -> the shipped profile an individual starts from
+    ("able_bodied", "novice"): "ab-novice",
+    ("able_bodied", "experienced"): "ab-experienced",
+    ("manual_wheelchair_user", "novice"): "mwcu-novice",
+    ("manual_wheelchair_user", "experienced"): "mwcu-experienced",
+}
 
 
 class IndividualFile(Section):
@@ -35,6 +45,39 @@ class IndividualFile(Section):
     torso_strength_nm: float = number("N m", "Maximum hip torque, N m.", gt=0.0, le=500.0)
     seed: int = number("", "Seeds this individual's runs.", ge=0, le=2**63 - 1)
 
+    def template(self) -> RiderProfile:
+        """The shipped profile of this individual's group and experience."""
+        return load_profile(TEMPLATES[self.group, self.experience])
+
+    def profile(self) -> RiderProfile:
+        """The rider profile this individual rides with: the template with the individual's
+        body put in (mass, height, sagittal ROM split forward/backward in the template's
+        proportion, frontal range scaled alike, torso torque = strength, τ_p,ref derived) and
+        the visual reaction time slowed with age."""
+        base = self.template()
+        d = base.to_dict()
+        d.pop("tau_p_ref_nm", None)  # derived again from the individual's body
+        t = d["torso"]
+        k = self.torso_rom_deg / (t["lean_forward_deg"] + t["lean_backward_deg"])
+        t.update(
+            lean_forward_deg=t["lean_forward_deg"] * k,
+            lean_backward_deg=t["lean_backward_deg"] * k,
+            lean_side_deg=t["lean_side_deg"] * k,
+            max_torque_nm=self.torso_strength_nm,
+        )
+        braking = derive_braking(self.group, self.experience)
+        human = dict(d.get("human") or {})
+        human["light_reaction_s"] = round(braking.light_reaction_s + age_reaction_s(self.age_y), 6)
+        d.update(
+            name=self.id,
+            description=f"{self.sex}, {self.age_y:g} y (cohort individual; template {base.name})",
+            mass_kg=self.mass_kg,
+            height_m=self.height_m,
+            human=human,
+        )
+        text = yaml.safe_dump(d, sort_keys=False)
+        return replace(parse_profile(d, source=f"<cohort {self.id}>"), source_text=text)
+
 
 class CohortFile(Section):
     """A named list of individuals."""
@@ -45,6 +88,12 @@ class CohortFile(Section):
     individuals: tuple[IndividualFile, ...] = items(
         "The individuals.", "individual", max_items=MAX_INDIVIDUALS, min_items=1
     )
+    _source: str = PrivateAttr("<string>")
+
+    @property
+    def source(self) -> str:
+        """The file it was read from."""
+        return self._source
 
     @model_validator(mode="after")
     def _unique_ids(self) -> CohortFile:

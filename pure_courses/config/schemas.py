@@ -23,6 +23,7 @@ KINDS: dict[str, tuple[str, str, str]] = {
     "policy": ("pure_courses.config.policy", "PolicyFile", "PURE policy file"),
     "record": ("pure_courses.config.record", "RecordingFile", "PURE run recording"),
     "drivetrain": ("pure_courses.config.drivetrain", "DrivetrainFile", "PURE drivetrain"),
+    "cohort": ("pure_courses.config.cohort", "CohortFile", "PURE cohort"),
 }
 
 

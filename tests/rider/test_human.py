@@ -209,11 +209,11 @@ def test_cohort_loader_one_line_errors(tmp_path):
     cases = [
         (
             good.replace("mass_kg: 63", "mass_kg: 300"),
-            r"individuals\[1\]\.mass_kg: must be less than or equal to 200 \(line \d+\)",
+            r"individuals\[1\]\.mass_kg: must be between 30 and 200 kg, got 300 \(line \d+\)",
         ),
         (
             good.replace("sex: male, age_y: 47", "sex: mal, age_y: 47"),
-            r"individuals\[1\]\.sex: must be 'female' or 'male'",
+            r"individuals\[1\]\.sex: unknown value 'mal'; did you mean 'male'\?",
         ),
         (good.replace("seed: 2}", "seed: 2, rom: 3}"), r"individuals\[1\]\.rom: unknown key"),
         (good.replace("pilot-mwcu", "pilot-ab"), r"individuals\[1\]\.id: duplicate id"),
