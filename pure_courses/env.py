@@ -553,28 +553,14 @@ def _nearest_index(xs: list[float], ys: list[float], x: float, y: float) -> int:
 
 def _ray_caster(space):
     """``cast(start, end)``: the fraction of the way from start to end [0, 1] at which the ray
-    first meets a wall or floor tape (1 when it meets none). Straight through Chipmunk's C API
-    where pymunk has it (one reused result struct; ~4x faster than Space.segment_query_first)."""
-    from pure_courses.world import _EDGE_FILTER
+    first meets a wall or floor tape (1 when it meets none)."""
+    from pure_courses.world import EDGE_FILTER
 
-    try:
-        from pymunk._chipmunk import ffi, lib
-
-        query, cspace = lib.cpSpaceSegmentQueryFirst, space._space
-        info = ffi.new("cpSegmentQueryInfo *")
-        null = ffi.NULL
-        filt = ffi.new("cpShapeFilter *", tuple(_EDGE_FILTER))[0]
-    except (ImportError, AttributeError):  # pragma: no cover - a pymunk without its cffi module
-        first = space.segment_query_first
-
-        def cast(start, end):
-            hit = first(start, end, 0.0, _EDGE_FILTER)
-            return 1.0 if hit is None else hit.alpha
-
-        return cast
+    first = space.segment_query_first
 
     def cast(start, end):
-        return 1.0 if query(cspace, start, end, 0.0, filt, info) == null else info.alpha
+        hit = first(start, end, 0.0, EDGE_FILTER)
+        return 1.0 if hit is None else hit.alpha
 
     return cast
 

@@ -47,12 +47,12 @@ try:  # pymunk's C API (Chipmunk through cffi): the per-step drive without a Pyt
 except ImportError:  # pragma: no cover - a pymunk without its cffi module
     _cp, _C_DRIVE = None, False
 
-__all__ = ["Event", "World"]
+__all__ = ["EDGE_FILTER", "Event", "World"]
 
 DEVICE, WALL, TAPE, PROJECTED, CHECKPOINT, GOAL, INDICATOR = range(1, 8)
 COLLISION_SLOP_M = 0.001
-_EDGE_CATEGORY = 0b10  # walls and tape, for clearance queries
-_EDGE_FILTER = pymunk.ShapeFilter(mask=_EDGE_CATEGORY)
+_EDGE_CATEGORY = 0b10  # walls and tape, for clearance queries and the environment's rays
+EDGE_FILTER = pymunk.ShapeFilter(mask=_EDGE_CATEGORY)
 _EDGE_SHAPES = pymunk.ShapeFilter(categories=_EDGE_CATEGORY)
 _OTHER_SHAPES = pymunk.ShapeFilter(categories=0b1)
 
@@ -364,7 +364,7 @@ class World:
         """Distance [m] from the footprint's edge to the nearest wall or tape (``max_distance``
         if nothing is that close); negative when overlapping."""
         hit = self.space.point_query_nearest(
-            self.body.position, max_distance + self.radius, _EDGE_FILTER
+            self.body.position, max_distance + self.radius, EDGE_FILTER
         )
         if hit is None:
             return max_distance
