@@ -216,6 +216,7 @@ examples:
   pure-courses study robustness --count 50 --seed 0             every family, nominal, HACS3
   pure-courses study robustness --count 10 --families crossing,crossing-loop --jobs 2
   pure-courses study robustness --count 20 --rider mwcu-novice --scheme hics1 --scheme hacs3
+  pure-courses study robustness --count 5 --cohort cohorts/novice-abi.yaml
 
 Writes DIR/runs.csv (one row per run) and DIR/summary.md (per family: completion, runs without
 infraction, projected hits, times, and every failing seed); remake a failing course with
@@ -245,6 +246,12 @@ def add_parser(sub) -> None:
         action="append",
         metavar="PROFILE",
         help="rider profile name or YAML (repeatable; default: nominal)",
+    )
+    p.add_argument(
+        "--cohort",
+        nargs="+",
+        metavar="FILE",
+        help="ride every individual of these cohort files too (cohorts/README.md)",
     )
     p.add_argument("--scheme", action="append", help="control scheme (repeatable; default: hacs3)")
     p.add_argument("--jobs", type=int, default=1, help="worker processes (default: 1)")
@@ -280,9 +287,13 @@ def _run(args) -> int:
     for s in schemes:
         if s not in scheme_names():
             raise PureCoursesError(f"--scheme: unknown {s!r}; valid: {', '.join(scheme_names())}")
-    riders = args.rider or ["nominal"]
+    riders = list(args.rider or ([] if args.cohort else ["nominal"]))
     for r in riders:
         load_profile(r)  # a bad profile is one line before any run
+    if args.cohort:  # each individual's profile, written where the runs (and a rerun) read it
+        from pure_courses.cohort import write_profiles
+
+        riders += write_profiles(args.cohort, Path(args.out) / "cohort")
     total = len(fams) * args.count * len(riders) * len(schemes)
     print(f"robustness: {total} runs ({len(fams)} families x {args.count} seeds)", flush=True)
     step = max(1, total // 20)

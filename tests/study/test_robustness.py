@@ -89,6 +89,25 @@ def test_cli_writes_runs_and_summary(tmp_path, capsys):
     assert "| hallway |" in capsys.readouterr().out
 
 
+def test_cli_rides_a_cohorts_individuals(tmp_path):
+    cohort = tmp_path / "two.yaml"
+    cohort.write_text(
+        "name: two\nindividuals:\n"
+        "  - {id: p1, sex: female, age_y: 30, mass_kg: 55, height_m: 1.62, group: able_bodied,"
+        " experience: novice, torso_rom_deg: 35, torso_strength_nm: 60, seed: 1}\n"
+        "  - {id: p2, sex: male, age_y: 40, mass_kg: 70, height_m: 1.75,"
+        " group: manual_wheelchair_user, experience: novice, torso_rom_deg: 25,"
+        " torso_strength_nm: 50, seed: 2}\n"
+    )
+    out = tmp_path / "rob"
+    argv = ["study", "robustness", "--count", "1", "--families", "hallway", "--cohort"]
+    assert main([*argv, str(cohort), "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "runs.csv").open()))
+    assert sorted(r["rider"] for r in rows) == ["p1", "p2"]  # the individuals, not nominal
+    assert (out / "cohort" / "p1.yaml").is_file()
+    assert "| hallway | p2 | hacs3 | 1 |" in (out / "summary.md").read_text()
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
