@@ -48,6 +48,11 @@ def card_renderable(card: ScoreCard) -> Panel:
     title = " · ".join(_name(run.get(k, "?")) for k in ("course", "rider", "scheme"))
     sens = run.get("sensitivities") or {}
     sens_txt = ", ".join(f"{k}={v:g}" for k, v in sens.items())
+    switches = run.get("scheme_changes") or []  # practice's live scheme switches (C)
+    if switches:
+        sens_txt += "   switched to " + ", ".join(
+            f"{c['scheme']} at {c['t']:.2f} s" for c in switches
+        )
     status = card.status
     verdict = f"[red]{status}[/]" + ("" if card.reason == status else f" ({card.reason})")
     if status == "completed":

@@ -10,9 +10,10 @@ from pure_courses.config.base import Section, describe_value, fault, field, numb
 
 __all__ = ["KEY_NAMES", "MAX_EVENTS", "KeyEventFile", "KeyScriptFile"]
 
-KEY_NAMES = ("w", "up", "s", "down", "a", "left", "d", "right", "q", "e")
+# The rider's keys, then practice mode's session keys (c: next hands-free scheme).
+KEY_NAMES = ("w", "up", "s", "down", "a", "left", "d", "right", "q", "e", "c")
 MAX_EVENTS = 100_000
-KeyName = Literal["w", "up", "s", "down", "a", "left", "d", "right", "q", "e"]
+KeyName = Literal["w", "up", "s", "down", "a", "left", "d", "right", "q", "e", "c"]
 
 
 class KeyEventFile(Section):
@@ -20,7 +21,9 @@ class KeyEventFile(Section):
 
     WHAT: ClassVar[str] = "a mapping {t: seconds, down|up: key}"
     t: float = number("s", "Simulated time of the event, s.", ge=0.0, le=3600.0)
-    down: KeyName | None = field("Key pressed at t (w/up, s/down, a/left, d/right, q, e).", None)
+    down: KeyName | None = field(
+        "Key pressed at t (w/up, s/down, a/left, d/right, q, e; c: next scheme, practice).", None
+    )
     up: KeyName | None = field("Key released at t.", None)
 
     @field_validator("down", "up", mode="before")

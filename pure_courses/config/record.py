@@ -160,6 +160,11 @@ class RecordingFile(Section):
         "[step, {name: value}] pairs",
         max_items=100_000,
     )
+    scheme_changes: tuple[tuple[_STEP, str], ...] = items(
+        "Live scheme switches: [step, scheme] before that control step (older files: none).",
+        "[step, scheme] pairs",
+        max_items=100_000,
+    )
 
     @field_validator("format", mode="before")
     @classmethod
@@ -175,6 +180,16 @@ class RecordingFile(Section):
             raise fault(
                 f"unsupported version {value!r}; this reader knows {RECORDING_FORMAT_VERSION}"
             )
+        return value
+
+    @field_validator("scheme_changes", mode="after")
+    @classmethod
+    def _known_schemes(cls, value: tuple[tuple[int, str], ...]) -> tuple[tuple[int, str], ...]:
+        from pure_courses.control.schemes import SCHEMES
+
+        for i, (_, name) in enumerate(value):
+            if name.lower() not in SCHEMES:
+                raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", f"[{i}][1]")
         return value
 
     @model_validator(mode="after")

@@ -16,7 +16,9 @@ see injected events) or by a timed key script, so it runs headless::
 
     [{t: 0.5, down: w}, {t: 3.0, up: w}, {t: 3.5, down: s}, {t: 5.0, up: s}]
 
-Times are simulated seconds; an event acts at the first rider tick at or after its time.
+Times are simulated seconds; an event acts at the first rider tick at or after its time. A
+script may also press practice mode's session key ``c`` (next hands-free scheme): the policy
+queues it in :attr:`KeyboardPolicy.session_keys` for the practice session to apply.
 
 Examples
 --------
@@ -69,6 +71,7 @@ KEY_AXES: dict[str, tuple[int, int]] = {
     "e": (2, -1),
 }
 KEY_NAMES: tuple[str, ...] = tuple(KEY_AXES)
+SESSION_KEYS = ("c",)  # script keys the practice session acts on, not the rider
 
 
 @dataclass(frozen=True)
@@ -161,6 +164,7 @@ class KeyboardPolicy(Policy):
         self.lean_fraction = float(lean_fraction)
         self.twist_fraction = float(twist_fraction)
         self.held: set[str] = set()
+        self.session_keys: list[str] = []  # scripted session keys pressed, not yet applied
         self.target = (0.0, 0.0, 0.0)
         self._next = 0
         self._t_last: float | None = None
@@ -206,6 +210,7 @@ class KeyboardPolicy(Policy):
         rate = profile.torso.max_lean_rate_rad_s
         self._rates = (rate, rate, profile.torso.twist_rate_rad_s)
         self.held.clear()
+        self.session_keys.clear()
         self.target = (0.0, 0.0, 0.0)
         self._next = 0
         self._t_last = None
@@ -214,7 +219,10 @@ class KeyboardPolicy(Policy):
         script = self.script
         while self._next < len(script) and script[self._next].t <= t + TIME_TOLERANCE_S:
             event = script[self._next]
-            if event.action == "down":
+            if event.key in SESSION_KEYS:
+                if event.action == "down":
+                    self.session_keys.append(event.key)
+            elif event.action == "down":
                 self.held.add(event.key)
             else:
                 self.held.discard(event.key)

@@ -24,7 +24,10 @@ File layout (format version 1)::
 
 ``course``/``profile`` carry ``"data"`` (the YAML mapping) instead of ``"text"`` when the object
 was not read from a file. Live changes of the sensitivities during a run (practice mode's +/-)
-are recorded with the step before which they took effect, and replayed at the same step.
+are recorded with the step before which they took effect, and replayed at the same step; so are
+live switches of the scheme (practice mode's C), ``"scheme_changes": [[step, "hacs1"], ...]``,
+each with the sensitivities the new scheme took at that step in ``sensitivity_changes``. A file
+without ``scheme_changes`` (older recordings) has none.
 """
 
 from __future__ import annotations
@@ -96,6 +99,9 @@ class Recording:
         How the recorded run ended (reason, t, steps, x, y), if it ended.
     sensitivity_changes : tuple of (int, dict)
         Live changes: before control step ``n`` the sensitivities became ``dict``.
+    scheme_changes : tuple of (int, str)
+        Live switches: before control step ``n`` the scheme became ``str`` (applied before the
+        sensitivity change of the same step).
     """
 
     steps: tuple[int, ...]
@@ -115,6 +121,7 @@ class Recording:
     course_data: dict[str, Any] | None = None
     profile_data: dict[str, Any] | None = None
     sensitivity_changes: tuple[tuple[int, dict[str, float]], ...] = ()
+    scheme_changes: tuple[tuple[int, str], ...] = ()
     source_path: str = field(default="<recording>", compare=False)
 
     @property
@@ -179,6 +186,7 @@ class Recording:
             },
             "result": self.result,
             "sensitivity_changes": [[n, dict(v)] for n, v in self.sensitivity_changes],
+            "scheme_changes": [[n, name] for n, name in self.scheme_changes],
         }
 
 
@@ -251,7 +259,9 @@ class Recorder:
         self.targets: list[tuple[float, float, float]] = []
         self.result: dict[str, Any] | None = None
         self.sensitivity_changes: list[tuple[int, dict[str, float]]] = []
+        self.scheme_changes: list[tuple[int, str]] = []
         self._last_sens: dict[str, float] = {}
+        self._last_scheme = ""
         self.end_reason: str | None = None  # a front end's name for a requested end (max-time)
 
     def attach(self, sim: Simulation) -> None:
@@ -282,18 +292,27 @@ class Recorder:
             "policy": getattr(sim.policy, "name", "") or type(sim.policy).__name__,
         }
         self._last_sens = dict(sim.loop.sensitivities())
+        self._last_scheme = sim.loop.scheme_name
         if sim.step_index == 0:
             self.steps.clear()
             self.targets.clear()
             self.sensitivity_changes.clear()
+            self.scheme_changes.clear()
             self.result = None
 
     def before_step(self, sim: Simulation) -> None:
-        """Note a live change of the sensitivities, with the step it takes effect before."""
-        if sim.step_index == 0 and self.sensitivity_changes:  # restarted
+        """Note a live change of the scheme or the sensitivities, with the step it takes effect
+        before; a scheme switch always notes the sensitivities the new scheme took."""
+        if sim.step_index == 0 and (self.sensitivity_changes or self.scheme_changes):  # restarted
             self.sensitivity_changes.clear()
+            self.scheme_changes.clear()
         sens = sim.loop.sensitivities()
-        if sens != self._last_sens:
+        scheme = sim.loop.scheme_name
+        switched = scheme != self._last_scheme
+        if switched:
+            self.scheme_changes.append((sim.step_index, scheme))
+            self._last_scheme = scheme
+        if switched or sens != self._last_sens:
             self.sensitivity_changes.append((sim.step_index, dict(sens)))
             self._last_sens = dict(sens)
 
@@ -341,6 +360,7 @@ class Recorder:
             targets=tuple(self.targets),
             result=self.result,
             sensitivity_changes=tuple(self.sensitivity_changes),
+            scheme_changes=tuple(self.scheme_changes),
             source_path=str(self.path or "<recording>"),
             **self._meta,
         )
@@ -441,36 +461,60 @@ def load_recording(path: str | Path) -> Recording:
         policy=rec.policy,
         result=rec.result,
         sensitivity_changes=tuple((n, dict(m)) for n, m in rec.sensitivity_changes),
+        scheme_changes=tuple((n, name.lower()) for n, name in rec.scheme_changes),
         source_path=str(path),
     )
 
 
 class _SensitivityScript:
-    """Observer that applies recorded live sensitivity changes before their steps."""
+    """Observer that applies recorded live scheme switches, then sensitivity changes, before
+    their steps."""
 
-    def __init__(self, changes: tuple[tuple[int, dict[str, float]], ...]):
-        self.changes = changes
-        self._next = 0
+    def __init__(
+        self,
+        changes: tuple[tuple[int, dict[str, float]], ...],
+        schemes: tuple[tuple[int, str], ...] = (),
+    ):
+        self.changes, self.schemes = changes, schemes
+        self._next = self._next_scheme = 0
 
     def on_start(self, sim: Simulation) -> None:
-        self._next = 0
+        self._next = self._next_scheme = 0
 
     def before_step(self, sim: Simulation) -> None:
+        from pure_courses.control.switch import switch_scheme
+
         if sim.step_index == 0:
-            self._next = 0
+            self._next = self._next_scheme = 0
+        schemes = self.schemes
+        while self._next_scheme < len(schemes) and schemes[self._next_scheme][0] <= sim.step_index:
+            switch_scheme(sim.loop, schemes[self._next_scheme][1])
+            self._next_scheme += 1
         while self._next < len(self.changes) and self.changes[self._next][0] <= sim.step_index:
             sim.loop.set_sensitivities(**self.changes[self._next][1])
             self._next += 1
 
 
 class _FinalSensitivities:
-    """Names the sensitivities a replayed run ended with (and the live changes) on its card."""
+    """Names the scheme and sensitivities a replayed run ended with (and the live changes) on
+    its card."""
 
-    def __init__(self, keeper: Any, changes: tuple[tuple[int, dict[str, float]], ...]):
-        self.keeper, self.changes = keeper, changes
+    def __init__(
+        self,
+        keeper: Any,
+        changes: tuple[tuple[int, dict[str, float]], ...],
+        schemes: tuple[tuple[int, str], ...] = (),
+    ):
+        self.keeper, self.changes, self.schemes = keeper, changes, schemes
 
     def on_end(self, sim: Simulation, result: RunResult) -> None:
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
+        if self.schemes:
+            dt = sim.config.dt
+            self.keeper.run_info["scheme"] = sim.loop.scheme_name
+            self.keeper.run_info["scheme_changes"] = [
+                {"t": n * dt, "scheme": name} for n, name in self.schemes
+            ]
         if self.changes:
             self.keeper.run_info["sensitivity_changes"] = [
                 {"step": n, **values} for n, values in self.changes
@@ -485,7 +529,9 @@ def replay_score_keeper(sim: Simulation, recording: Recording, source: str = "")
 
     keeper = ScoreKeeper.for_simulation(sim, {"replay_of": source or recording.source_path})
     keeper.end_reason = (recording.result or {}).get("end_reason")
-    sim.add_observer(_FinalSensitivities(keeper, recording.sensitivity_changes))
+    sim.add_observer(
+        _FinalSensitivities(keeper, recording.sensitivity_changes, recording.scheme_changes)
+    )
     sim.add_observer(keeper)
     return keeper
 
@@ -519,6 +565,6 @@ def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
         seed=rec.seed,
         config=config,
     )
-    if rec.sensitivity_changes:
-        sim.add_observer(_SensitivityScript(rec.sensitivity_changes))
+    if rec.sensitivity_changes or rec.scheme_changes:
+        sim.add_observer(_SensitivityScript(rec.sensitivity_changes, rec.scheme_changes))
     return sim

@@ -90,5 +90,10 @@ def card_lines(card: Any, listed: int = _MAX_LISTED) -> list[str]:
         lines.append("no infractions")
     run = card.run
     sens = "  ".join(f"{k} {v:.2f}" for k, v in (run.get("sensitivities") or {}).items())
-    lines.append(f"{str(run.get('scheme', '')).upper()}  {sens}   seed {run.get('seed', '?')}")
+    scheme = str(run.get("scheme", "")).upper()
+    switches = run.get("scheme_changes") or []
+    if switches:  # live switches in practice: when, so the card says which scheme rode when
+        times = ", ".join(f"{c['t']:.2f}" for c in switches[:3])
+        scheme += f" (switched at {times}{' …' if len(switches) > 3 else ''} s)"
+    lines.append(f"{scheme}  {sens}   seed {run.get('seed', '?')}")
     return lines

@@ -19,8 +19,9 @@ starts at the first riding key after it, and whenever the help overlay shows, ti
 
 Session keys: H help overlay, P pause, R restart (the attempt so far is kept), Esc ends the
 attempt and shows the end card (Esc again, or Q, quits), Tab (Shift+Tab) chooses which of the
-scheme's sensitivities +/- changes (by :data:`SENSITIVITY_STEP`, within [0, 1]); every other key
-goes to the rider. At the end of each attempt (goal, fall, time limit, ``quit``, ``max-time``) the
+scheme's sensitivities +/- changes (by :data:`SENSITIVITY_STEP`, within [0, 1]), C (Shift+C)
+switches to the next (previous) hands-free scheme from the next step (a key script's ``c`` too;
+what carries over: :mod:`pure_courses.control.switch`); every other key goes to the rider. At the end of each attempt (goal, fall, time limit, ``quit``, ``max-time``) the
 score card is shown on the screen and printed to the terminal, and its files are written: attempt
 ``n > 1`` goes to ``NAME-attemptN.json`` beside ``NAME.json`` (the card and the recording alike).
 Ctrl-C in the terminal ends the attempt the same way, writes its files and re-raises (exit 130).
@@ -129,8 +130,8 @@ class PracticeSession:
     observers of ``sim``. Every observer of ``sim`` gets ``on_start`` when the ride opens and on
     each restart, and ``on_end`` when an attempt ends (goal, fall, time limit, quit), so a recorder
     or a Rerun sink sees each attempt as a run. The card's run information carries the
-    sensitivities the attempt ended with and its live changes (``sensitivity_changes``: time,
-    name, value). A recorder records the live changes too, so a replay reproduces the attempt.
+    scheme and sensitivities the attempt ended with and their live changes
+    (``sensitivity_changes``: time, name, value; ``scheme_changes``: time, scheme). A recorder records the live changes too, so a replay reproduces the attempt.
     """
 
     def __init__(
@@ -160,6 +161,8 @@ class PracticeSession:
         sim.add_observer(self.renderer)
         sim.add_observer(self.keeper)
         self.sensitivity_names = list(sim.loop.sensitivities())
+        self._scheme_values = dict(sim.loop.sensitivities())  # a scheme switched back finds them
+        self.scheme_changes: list[dict[str, float | str]] = []  # live switches this attempt
         self.selected = 0
         self.paused = False
         self.show_help = not headless
@@ -266,6 +269,7 @@ class PracticeSession:
         self.sim.reset()
         self.card = None
         self.changes = []
+        self.scheme_changes = []
         self.paused = False
         self._acc_s = 0.0
         self.attempt += 1
@@ -329,6 +333,8 @@ class PracticeSession:
             back = bool(getattr(event, "mod", 0) & pygame.KMOD_SHIFT)
             self.selected = (self.selected + (-1 if back else 1)) % len(self.sensitivity_names)
             self.say(f"+/− now changes {self.selected_name}")
+        elif key == pygame.K_c:
+            self.switch_scheme(-1 if getattr(event, "mod", 0) & pygame.KMOD_SHIFT else +1)
         elif key in _PLUS:
             self.adjust(+1)
         elif key in _MINUS:
@@ -349,6 +355,32 @@ class PracticeSession:
         self.changes.append({"t": self.sim.t, "name": name, "value": value})
         self.say(f"{name} = {value:.2f}")
         return value
+
+    def switch_scheme(self, direction: int = +1) -> str:
+        """Switch to the next (``+1``) or previous (``-1``) registered scheme from the next step;
+        its sensitivities are those it shares with the current one, else the values it had
+        earlier in the session, else the rider's. Returns the new scheme's name."""
+        from pure_courses.control.schemes import scheme_names
+        from pure_courses.control.switch import switch_scheme
+
+        loop = self.sim.loop
+        names = scheme_names()
+        here = names.index(loop.scheme_name) if loop.scheme_name in names else -1
+        name = names[(here + direction) % len(names)]
+        self._scheme_values.update(loop.sensitivities())
+        switch_scheme(loop, name, self._scheme_values)
+        self.sensitivity_names = list(loop.sensitivities())
+        self.selected = 0
+        t = self.sim.step_index * self.sim.config.dt
+        self.scheme_changes.append({"t": t, "scheme": name})
+        self.say(f"scheme {name.upper()}")
+        return name
+
+    def _scripted_session_keys(self) -> None:
+        pending = getattr(self.sim.policy, "session_keys", None)
+        while pending:
+            if pending.pop(0) == "c":
+                self.switch_scheme(+1)
 
     # ------------------------------------------------------------------ the loop
     def tick(self, wall_dt: float | None = None) -> None:
@@ -388,11 +420,17 @@ class PracticeSession:
             if sim.result is not None:
                 self._end()
                 return
+            self._scripted_session_keys()
 
     def _end(self) -> None:
         sim = self.sim
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
         self.keeper.run_info["sensitivity_changes"] = list(self.changes)
+        self.keeper.run_info["scheme"] = sim.loop.scheme_name
+        if self.scheme_changes:
+            self.keeper.run_info["scheme_changes"] = list(self.scheme_changes)
+        else:  # an earlier attempt's switches are not this one's
+            self.keeper.run_info.pop("scheme_changes", None)
         self.keeper.run_info["attempt"] = self.attempt
         sim.notify("on_end", sim, sim.result)
         self.keeper.end_reason = None

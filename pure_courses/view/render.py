@@ -96,6 +96,7 @@ HELP_LINES = (
     ("A / ←", "lean left"),
     ("D / →", "lean right"),
     ("Q / E", "twist left / right (spin)"),
+    ("C / ⇧C", "next / previous scheme (live)"),
     ("Tab", "choose a sensitivity"),
     ("+ / −", "raise / lower it"),
     ("P", "pause"),
@@ -703,6 +704,8 @@ class Renderer:
         fonts = self.fonts
         surface.blit(fonts.bold.render("Scheme", True, TEXT), (left, y))
         surface.blit(fonts.normal.render(hud.scheme.upper(), True, ACCENT), (left + 120, y))
+        if hud.interactive:
+            surface.blit(fonts.small.render("C switch", True, DIM), (left + 220, y + 2))
         y += 26
         for name, value in hud.sensitivities.items():
             chosen = name == hud.selected
