@@ -187,9 +187,11 @@ class RecordingFile(Section):
     def _known_schemes(cls, value: tuple[tuple[int, str], ...]) -> tuple[tuple[int, str], ...]:
         from pure_courses.control.schemes import SCHEMES
 
-        for i, (_, name) in enumerate(value):
+        for i, (step, name) in enumerate(value):
             if name.lower() not in SCHEMES:
                 raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", f"[{i}][1]")
+            if i and step <= value[i - 1][0]:  # replayed in order: one switch per step
+                raise fault("steps must increase from one switch to the next", f"[{i}][0]")
         return value
 
     @model_validator(mode="after")

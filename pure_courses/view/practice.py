@@ -372,6 +372,8 @@ class PracticeSession:
         self.sensitivity_names = list(loop.sensitivities())
         self.selected = 0
         t = self.sim.step_index * self.sim.config.dt
+        if self.scheme_changes and self.scheme_changes[-1]["t"] == t:
+            self.scheme_changes.pop()  # two presses between the same steps: one switch
         self.scheme_changes.append({"t": t, "scheme": name})
         self.say(f"scheme {name.upper()}")
         return name

@@ -222,3 +222,27 @@ def test_missing_and_bad_json_key_scripts(tmp_path):
         load_key_script(bad)
     with pytest.raises(ConfigError, match=r"<key script>: \[0\]\.down"):
         parse_key_script([{"t": 0, "down": 5}])
+
+
+def test_a_key_script_may_press_c_the_practice_scheme_key_and_nothing_else_new(tmp_path):
+    path = tmp_path / "keys.yaml"
+    path.write_text("[{t: 0.5, down: C}, {t: 0.6, up: c}, {t: 0.7, down: w}]\n", encoding="utf-8")
+    events = load_key_script(path)
+    assert [(e.t, e.action, e.key) for e in events] == [
+        (0.5, "down", "c"),
+        (0.6, "up", "c"),
+        (0.7, "down", "w"),
+    ]
+    kb = KeyboardPolicy(events)
+    kb.reset(None, NOMINAL, None)
+    kb._run_script(1.0)
+    assert kb.held == {"w"}, "c is not a riding key: it leans nothing"
+    assert kb.session_keys == ["c"], "its press waits for the practice session"
+    kb.reset(None, NOMINAL, None)
+    assert kb.session_keys == []
+    for junk in ("cc", "tab", "shift+c", "1"):
+        path.write_text(f"[{{t: 1, down: '{junk}'}}]\n", encoding="utf-8")
+        with pytest.raises(ConfigError) as info:
+            load_key_script(path)
+        assert info.value.key == "[0].down"
+        assert "valid values: w, up, s, down, a, left, d, right, q, e, c" in info.value.message

@@ -348,3 +348,50 @@ def test_attempt_paths():
     assert str(attempt_path("a/card.json", 1)) == "a/card.json"
     assert str(attempt_path("a/card.json", 2)) == "a/card-attempt2.json"
     assert str(attempt_path("ride.json.gz", 3)) == "ride-attempt3.json.gz"
+
+
+def test_c_cycles_the_scheme_live_and_shift_c_goes_back(make_sim, helpers, pygame_display):
+    from pure_courses.control.schemes import scheme_names
+    from pure_courses.view.render import HELP_LINES
+
+    assert any(key.startswith("C") and "scheme" in what for key, what in HELP_LINES)
+    sim = make_sim("hallway-forward", [{"t": 0.3, "down": "w"}], scheme="hacs3", nu_p=0.8)
+    session = PracticeSession(sim, headless=True)
+    session.open()
+    while sim.t < 1.0:
+        session.tick()
+    order = scheme_names()
+    seen = []
+    for _ in order:
+        pygame.event.post(_key(pygame.K_c))
+        session.tick()
+        seen.append(session.hud().scheme)
+        assert session.hud().sensitivities == sim.loop.sensitivities()
+        assert session.sensitivity_names == list(sim.loop.sensitivities())
+    start = order.index("hacs3")
+    assert seen == [order[(start + k) % len(order)] for k in range(1, len(order) + 1)]
+    assert sim.loop.scheme_name == "hacs3" and sim.result is None
+    # The rider's --nu-p survives a trip through schemes without it.
+    assert sim.loop.sensitivities()["nu_p"] == pytest.approx(0.8)
+    pygame.event.post(_key(pygame.K_c, mod=pygame.KMOD_LSHIFT))
+    session.tick()
+    assert sim.loop.scheme_name == "hacs2"
+    # Two presses between the same two steps are one switch.
+    pygame.event.post(_key(pygame.K_c))
+    pygame.event.post(_key(pygame.K_c))
+    session.tick(0.0)
+    assert sim.loop.scheme_name == "baseline"
+    assert [c["scheme"] for c in session.scheme_changes][-1] == "baseline"
+    assert len({c["t"] for c in session.scheme_changes}) == len(session.scheme_changes)
+    # A restart keeps the scheme as switched (like the sensitivities); the new attempt's card
+    # has no switches of the old one.
+    pygame.event.post(_key(pygame.K_r))
+    session.tick(0.0)
+    assert sim.loop.scheme_name == "baseline" and session.scheme_changes == []
+    while sim.t < 0.5:
+        session.tick()
+    session.end_attempt()
+    assert session.card.run["scheme"] == "baseline"
+    assert "scheme_changes" not in session.card.run
+    assert session.cards[0].run["scheme"] == "baseline"
+    assert len(session.cards[0].run["scheme_changes"]) == len(order) + 2
