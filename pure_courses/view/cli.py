@@ -17,6 +17,7 @@ keys (also on screen with H):
   W/S or Up/Down     lean forward / back        A/D or Left/Right  lean left / right
   Q/E                twist left / right (spin)  Tab                choose a sensitivity
   + / -              raise / lower it by 0.05   P pause   H help (time stands still)
+  C / Shift+C        next / previous scheme, live (a key script may press c too)
   R                  restart (the attempt so far is kept)
   Esc                end the attempt and show the score card; Esc again or Q quits
 
