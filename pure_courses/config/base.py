@@ -234,7 +234,9 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
             continue
         args = typing.get_args(tp)
         origin = typing.get_origin(tp)
-        if origin in (tuple, list) and args:
+        if origin is tuple and Ellipsis not in args and isinstance(part, int) and args:
+            tp = args[min(part, len(args) - 1)]  # a fixed tuple: the item at that position
+        elif origin in (tuple, list) and args:
             tp = args[0]
         elif origin is dict and len(args) == 2:
             tp = args[1]

@@ -19,6 +19,7 @@ MAX_TARGETS = 2_000_000  # decisions: 600 s at 1 kHz, with room
 _STEP = bounded("", 0, 10**12, int)
 _LEAN = bounded("rad", -10.0, 10.0)
 _SENS = bounded("", 0.0, 1.0)
+_INTEGRAL = bounded("s", -1e12, 1e12)
 RECORDING_FORMAT = "pure-courses-recording"
 RECORDING_FORMAT_VERSION = 1
 
@@ -160,9 +161,10 @@ class RecordingFile(Section):
         "[step, {name: value}] pairs",
         max_items=100_000,
     )
-    scheme_changes: tuple[tuple[_STEP, str], ...] = items(
-        "Live scheme switches: [step, scheme] before that control step (older files: none).",
-        "[step, scheme] pairs",
+    scheme_changes: tuple[tuple[_STEP, str, tuple[_INTEGRAL, _INTEGRAL]], ...] = items(
+        "Live scheme switches before that control step: [step, scheme, [integral of the "
+        "interaction moment in the sagittal, frontal plane, s]] (older files: none).",
+        "[step, scheme, [integral, integral]] entries",
         max_items=100_000,
     )
 
@@ -184,10 +186,10 @@ class RecordingFile(Section):
 
     @field_validator("scheme_changes", mode="after")
     @classmethod
-    def _known_schemes(cls, value: tuple[tuple[int, str], ...]) -> tuple[tuple[int, str], ...]:
+    def _known_schemes(cls, value: tuple[tuple[Any, ...], ...]) -> tuple[tuple[Any, ...], ...]:
         from pure_courses.control.schemes import SCHEMES
 
-        for i, (step, name) in enumerate(value):
+        for i, (step, name, _) in enumerate(value):
             if name.lower() not in SCHEMES:
                 raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", f"[{i}][1]")
             if i and step <= value[i - 1][0]:  # replayed in order: one switch per step

@@ -25,9 +25,10 @@ File layout (format version 1)::
 ``course``/``profile`` carry ``"data"`` (the YAML mapping) instead of ``"text"`` when the object
 was not read from a file. Live changes of the sensitivities during a run (practice mode's +/-)
 are recorded with the step before which they took effect, and replayed at the same step; so are
-live switches of the scheme (practice mode's C), ``"scheme_changes": [[step, "hacs1"], ...]``,
-each with the sensitivities the new scheme took at that step in ``sensitivity_changes``. A file
-without ``scheme_changes`` (older recordings) has none.
+live switches of the scheme (practice mode's C), ``"scheme_changes": [[step, "hacs2", [I_f,
+I_l]], ...]`` with the integral of ``tau_tilde`` [s] each plane's new scheme started from, and the
+sensitivities it took at that step in ``sensitivity_changes``: the replay sets that state instead
+of deriving it again. A file without ``scheme_changes`` (older recordings) has none.
 """
 
 from __future__ import annotations
@@ -99,8 +100,9 @@ class Recording:
         How the recorded run ended (reason, t, steps, x, y), if it ended.
     sensitivity_changes : tuple of (int, dict)
         Live changes: before control step ``n`` the sensitivities became ``dict``.
-    scheme_changes : tuple of (int, str)
-        Live switches: before control step ``n`` the scheme became ``str`` (applied before the
+    scheme_changes : tuple of (int, str, (float, float))
+        Live switches: before control step ``n`` the scheme became ``str``, its integral of
+        ``tau_tilde`` [s] in the sagittal and frontal planes as given (applied before the
         sensitivity change of the same step).
     """
 
@@ -121,7 +123,7 @@ class Recording:
     course_data: dict[str, Any] | None = None
     profile_data: dict[str, Any] | None = None
     sensitivity_changes: tuple[tuple[int, dict[str, float]], ...] = ()
-    scheme_changes: tuple[tuple[int, str], ...] = ()
+    scheme_changes: tuple[tuple[int, str, tuple[float, float]], ...] = ()
     source_path: str = field(default="<recording>", compare=False)
 
     @property
@@ -186,7 +188,7 @@ class Recording:
             },
             "result": self.result,
             "sensitivity_changes": [[n, dict(v)] for n, v in self.sensitivity_changes],
-            "scheme_changes": [[n, name] for n, name in self.scheme_changes],
+            "scheme_changes": [[n, name, list(state)] for n, name, state in self.scheme_changes],
         }
 
 
@@ -259,9 +261,9 @@ class Recorder:
         self.targets: list[tuple[float, float, float]] = []
         self.result: dict[str, Any] | None = None
         self.sensitivity_changes: list[tuple[int, dict[str, float]]] = []
-        self.scheme_changes: list[tuple[int, str]] = []
+        self.scheme_changes: list[tuple[int, str, tuple[float, float]]] = []
         self._last_sens: dict[str, float] = {}
-        self._last_scheme = ""
+        self._last_scheme: Any = None  # the scheme object: a switch makes new ones
         self.end_reason: str | None = None  # a front end's name for a requested end (max-time)
 
     def attach(self, sim: Simulation) -> None:
@@ -292,7 +294,7 @@ class Recorder:
             "policy": getattr(sim.policy, "name", "") or type(sim.policy).__name__,
         }
         self._last_sens = dict(sim.loop.sensitivities())
-        self._last_scheme = sim.loop.scheme_name
+        self._last_scheme = sim.loop.plane_f.scheme
         if sim.step_index == 0:
             self.steps.clear()
             self.targets.clear()
@@ -307,11 +309,12 @@ class Recorder:
             self.sensitivity_changes.clear()
             self.scheme_changes.clear()
         sens = sim.loop.sensitivities()
-        scheme = sim.loop.scheme_name
-        switched = scheme != self._last_scheme
+        loop = sim.loop
+        switched = loop.plane_f.scheme is not self._last_scheme
         if switched:
-            self.scheme_changes.append((sim.step_index, scheme))
-            self._last_scheme = scheme
+            state = (float(loop.plane_f.scheme.integral), float(loop.plane_l.scheme.integral))
+            self.scheme_changes.append((sim.step_index, loop.scheme_name, state))
+            self._last_scheme = loop.plane_f.scheme
         if switched or sens != self._last_sens:
             self.sensitivity_changes.append((sim.step_index, dict(sens)))
             self._last_sens = dict(sens)
@@ -461,7 +464,10 @@ def load_recording(path: str | Path) -> Recording:
         policy=rec.policy,
         result=rec.result,
         sensitivity_changes=tuple((n, dict(m)) for n, m in rec.sensitivity_changes),
-        scheme_changes=tuple((n, name.lower()) for n, name in rec.scheme_changes),
+        scheme_changes=tuple(
+            (n, name.lower(), (float(i_f), float(i_l)))
+            for n, name, (i_f, i_l) in rec.scheme_changes
+        ),
         source_path=str(path),
     )
 
@@ -473,7 +479,7 @@ class _SensitivityScript:
     def __init__(
         self,
         changes: tuple[tuple[int, dict[str, float]], ...],
-        schemes: tuple[tuple[int, str], ...] = (),
+        schemes: tuple[tuple[int, str, tuple[float, float]], ...] = (),
     ):
         self.changes, self.schemes = changes, schemes
         self._next = self._next_scheme = 0
@@ -488,7 +494,10 @@ class _SensitivityScript:
             self._next = self._next_scheme = 0
         schemes = self.schemes
         while self._next_scheme < len(schemes) and schemes[self._next_scheme][0] <= sim.step_index:
-            switch_scheme(sim.loop, schemes[self._next_scheme][1])
+            _, name, (i_f, i_l) = schemes[self._next_scheme]
+            switch_scheme(sim.loop, name)
+            sim.loop.plane_f.scheme.integral = i_f  # as recorded, not derived again
+            sim.loop.plane_l.scheme.integral = i_l
             self._next_scheme += 1
         while self._next < len(self.changes) and self.changes[self._next][0] <= sim.step_index:
             sim.loop.set_sensitivities(**self.changes[self._next][1])
@@ -503,7 +512,7 @@ class _FinalSensitivities:
         self,
         keeper: Any,
         changes: tuple[tuple[int, dict[str, float]], ...],
-        schemes: tuple[tuple[int, str], ...] = (),
+        schemes: tuple[tuple[int, str, tuple[float, float]], ...] = (),
     ):
         self.keeper, self.changes, self.schemes = keeper, changes, schemes
 
@@ -513,7 +522,7 @@ class _FinalSensitivities:
             dt = sim.config.dt
             self.keeper.run_info["scheme"] = sim.loop.scheme_name
             self.keeper.run_info["scheme_changes"] = [
-                {"t": n * dt, "scheme": name} for n, name in self.schemes
+                {"t": n * dt, "scheme": name} for n, name, _ in self.schemes
             ]
         if self.changes:
             self.keeper.run_info["sensitivity_changes"] = [

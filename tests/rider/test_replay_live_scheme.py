@@ -85,25 +85,33 @@ def test_a_headless_practice_switching_scheme_and_nu_replays_frame_for_frame(tmp
         (2.4, _key(pygame.K_TAB)),  # nu_p -> nu_i
         (2.5, _key(pygame.K_MINUS)),
         (3.2, _key(pygame.K_c, pygame.KMOD_SHIFT)),  # back to hacs2
+        (3.6, _key(pygame.K_c)),  # there and back between the same two steps
+        (3.6, _key(pygame.K_c, pygame.KMOD_SHIFT)),
+        (4.0, _key(pygame.K_c)),  # to hacs3, and at once + on its nu_p
+        (4.0, _key(pygame.K_EQUALS)),
     ]
     sim, session, pos, seen = _practice(tmp_path, SCRIPT, events=events)
     assert {"hacs1", "hacs2", "hacs3"} <= set(seen)
     card = session.card
     assert card.reason == "max-time" and card.status == "timeout"
-    assert card.run["scheme"] == "hacs2" == sim.loop.scheme_name
-    assert [c["scheme"] for c in card.run["scheme_changes"]] == ["hacs2", "hacs3", "hacs2"]
+    assert card.run["scheme"] == "hacs3" == sim.loop.scheme_name
+    names = ["hacs2", "hacs3", "hacs2", "hacs2", "hacs3"]
+    assert [c["scheme"] for c in card.run["scheme_changes"]] == names
     assert card.run["scheme_changes"][0]["t"] == pytest.approx(1.2, abs=0.02)
-    assert "HACS2 (switched at 1.2" in card_lines(card)[-1]
+    assert "HACS3 (switched at 1.2" in card_lines(card)[-1]
 
     recording = load_recording(tmp_path / "ride.json")
-    assert [name for _, name in recording.scheme_changes] == ["hacs2", "hacs3", "hacs2"]
+    assert [name for _, name, _ in recording.scheme_changes] == names
     assert recording.scheme == "hacs1"
-    switch_steps = [n for n, _ in recording.scheme_changes]
+    switch_steps = [n for n, _, _ in recording.scheme_changes]
+    # Switched while rolling: the integrating schemes started from a (bumpless) integral.
+    assert recording.scheme_changes[0][2][0] > 0.0
     # Every switch also records the sensitivities the new scheme took, at the same step.
     sens_at = dict(recording.sensitivity_changes)
     assert all(n in sens_at for n in switch_steps)
     assert set(sens_at[switch_steps[1]]) == {"nu_p", "nu_i", "nu_z"}
     assert len(recording.sensitivity_changes) == 2 + len(switch_steps)  # +, − and the switches
+    assert sens_at[switch_steps[-1]]["nu_p"] == pytest.approx(0.65)  # the + after the last C
 
     _, got, again = _replay(recording)
     np.testing.assert_array_equal(np.array(again.xy), np.array(pos.xy))
@@ -142,11 +150,26 @@ def test_an_old_recording_without_scheme_changes_still_replays(tmp_path):
 @pytest.mark.parametrize(
     ("changes", "key", "message"),
     [
-        ([[10, "hacs9"]], "scheme_changes[0][1]", "unknown scheme 'hacs9'; valid: baseline"),
-        ([[-1, "hacs1"]], "scheme_changes[0][0]", "between 0 and"),
-        ([["10", "hacs1"]], "scheme_changes[0][0]", ""),
-        ([[10, "hacs1"], [10, "hacs2"]], "scheme_changes[1][0]", "steps must increase"),
-        ("hacs1", "scheme_changes", "expected a list of [step, scheme] pairs"),
+        (
+            [[10, "hacs9", [0, 0]]],
+            "scheme_changes[0][1]",
+            "unknown scheme 'hacs9'; valid: baseline",
+        ),
+        ([[-1, "hacs1", [0, 0]]], "scheme_changes[0][0]", "between 0 and"),
+        ([["10", "hacs1", [0, 0]]], "scheme_changes[0][0]", "expected a whole number"),
+        ([[10, "hacs2"]], "scheme_changes[0][2]", "[step, scheme, [integral, integral]]"),
+        ([[10, 5, [0, 0]]], "scheme_changes[0][1]", "expected a string, got number 5"),
+        (
+            [[10, "hacs2", [0.5, "x"]]],
+            "scheme_changes[0][2][1]",
+            "expected a number (s, between -1e+12 and 1e+12), got string 'x'",
+        ),
+        (
+            [[10, "hacs1", [0, 0]], [10, "hacs2", [0, 0]]],
+            "scheme_changes[1][0]",
+            "steps must increase",
+        ),
+        ("hacs1", "scheme_changes", "expected a list of [step, scheme, [integral, integral]]"),
     ],
 )
 def test_bad_scheme_changes_are_one_line_errors(tmp_path, changes, key, message):
