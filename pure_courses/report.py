@@ -50,7 +50,7 @@ def card_renderable(card: ScoreCard) -> Panel:
     sens_txt = ", ".join(f"{k}={v:g}" for k, v in sens.items())
     switches = run.get("scheme_changes") or []  # practice's live scheme switches (C)
     if switches:
-        sens_txt += "   switched to " + ", ".join(
+        sens_txt += "\nscheme switched to " + ", ".join(
             f"{c['scheme']} at {c['t']:.2f} s" for c in switches
         )
     status = card.status

@@ -196,3 +196,33 @@ def test_json_dash_writes_the_card_to_stdout(tmp_path, capsys):
     card = json.loads(captured.out)  # only the JSON on stdout
     assert card["status"] == "timeout" and card["reason"] == "max-time"
     assert not (tmp_path / "-").exists() and not __import__("pathlib").Path("-").exists()
+
+
+def test_a_key_script_switching_the_scheme_replays_to_the_same_card(tmp_path, capsys):
+    """practice --key-script with `c` --record, then replay --json: the same card."""
+    from pure_courses.cli import main
+
+    script = write_script(
+        tmp_path,
+        "[{t: 0.3, down: w}, {t: 1.5, down: c}, {t: 1.6, up: c}, {t: 2.4, down: c}, {t: 3, up: w}]\n",
+    )
+    rec, card_out, again_out = (
+        tmp_path / "ride.json",
+        tmp_path / "card.json",
+        tmp_path / "again.json",
+    )
+    argv = ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+            "--scheme", "hics2", "--max-seconds", "4", "--record", str(rec),
+            "--json", str(card_out)]  # fmt: skip
+    assert main(argv) == 0
+    card = json.loads(card_out.read_text())
+    assert card["scheme"] == "hacs2"  # hics2 -> hacs1 -> hacs2
+    assert [c["scheme"] for c in card["scheme_changes"]] == ["hacs1", "hacs2"]
+    t1, t2 = (c["t"] for c in card["scheme_changes"])
+    assert t1 == pytest.approx(1.5, abs=0.011) and t2 == pytest.approx(2.4, abs=0.011)
+    printed = capsys.readouterr().out
+    assert f"scheme switched to hacs1 at {t1:.2f} s, hacs2 at {t2:.2f} s" in printed
+    assert main(["replay", str(rec), "--json", str(again_out)]) == 0
+    again = json.loads(again_out.read_text())
+    for key in ("status", "score", "terms", "metrics", "infractions", "scheme", "scheme_changes"):
+        assert again[key] == card[key], key
