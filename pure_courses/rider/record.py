@@ -513,16 +513,20 @@ class _FinalSensitivities:
         keeper: Any,
         changes: tuple[tuple[int, dict[str, float]], ...],
         schemes: tuple[tuple[int, str, tuple[float, float]], ...] = (),
+        scheme: str = "",
     ):
         self.keeper, self.changes, self.schemes = keeper, changes, schemes
+        self.scheme = scheme  # the scheme the run started with
 
     def on_end(self, sim: Simulation, result: RunResult) -> None:
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
         if self.schemes:
             dt = sim.config.dt
             self.keeper.run_info["scheme"] = sim.loop.scheme_name
+            before = [self.scheme, *(name for _, name, _ in self.schemes)]
             self.keeper.run_info["scheme_changes"] = [
-                {"t": n * dt, "scheme": name} for n, name, _ in self.schemes
+                {"t": n * dt, "from": was, "scheme": name}
+                for (n, name, _), was in zip(self.schemes, before, strict=False)
             ]
         if self.changes:
             self.keeper.run_info["sensitivity_changes"] = [
@@ -539,7 +543,9 @@ def replay_score_keeper(sim: Simulation, recording: Recording, source: str = "")
     keeper = ScoreKeeper.for_simulation(sim, {"replay_of": source or recording.source_path})
     keeper.end_reason = (recording.result or {}).get("end_reason")
     sim.add_observer(
-        _FinalSensitivities(keeper, recording.sensitivity_changes, recording.scheme_changes)
+        _FinalSensitivities(
+            keeper, recording.sensitivity_changes, recording.scheme_changes, recording.scheme
+        )
     )
     sim.add_observer(keeper)
     return keeper

@@ -92,8 +92,9 @@ def card_lines(card: Any, listed: int = _MAX_LISTED) -> list[str]:
     sens = "  ".join(f"{k} {v:.2f}" for k, v in (run.get("sensitivities") or {}).items())
     scheme = str(run.get("scheme", "")).upper()
     switches = run.get("scheme_changes") or []
-    if switches:  # live switches in practice: when, so the card says which scheme rode when
-        times = ", ".join(f"{c['t']:.2f}" for c in switches[:3])
-        scheme += f" (switched at {times}{' …' if len(switches) > 3 else ''} s)"
+    if switches:  # live switches in practice: which scheme rode when (the last three)
+        shown = switches[-3:]
+        start = "…" if len(switches) > 3 else str(shown[0].get("from", "")).upper()
+        scheme = " → ".join([start, *(f"{c['scheme'].upper()} at {c['t']:.2f} s" for c in shown)])
     lines.append(f"{scheme}  {sens}   seed {run.get('seed', '?')}")
     return lines

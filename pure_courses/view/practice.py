@@ -131,7 +131,7 @@ class PracticeSession:
     each restart, and ``on_end`` when an attempt ends (goal, fall, time limit, quit), so a recorder
     or a Rerun sink sees each attempt as a run. The card's run information carries the
     scheme and sensitivities the attempt ended with and their live changes
-    (``sensitivity_changes``: time, name, value; ``scheme_changes``: time, scheme). A recorder records the live changes too, so a replay reproduces the attempt.
+    (``sensitivity_changes``: time, name, value; ``scheme_changes``: time, from, scheme). A recorder records the live changes too, so a replay reproduces the attempt.
     """
 
     def __init__(
@@ -365,7 +365,8 @@ class PracticeSession:
 
         loop = self.sim.loop
         names = scheme_names()
-        here = names.index(loop.scheme_name) if loop.scheme_name in names else -1
+        was = loop.scheme_name
+        here = names.index(was) if was in names else -1
         name = names[(here + direction) % len(names)]
         self._scheme_values.update(loop.sensitivities())
         switch_scheme(loop, name, self._scheme_values)
@@ -373,8 +374,8 @@ class PracticeSession:
         self.selected = 0
         t = self.sim.step_index * self.sim.config.dt
         if self.scheme_changes and self.scheme_changes[-1]["t"] == t:
-            self.scheme_changes.pop()  # two presses between the same steps: one switch
-        self.scheme_changes.append({"t": t, "scheme": name})
+            was = self.scheme_changes.pop()["from"]  # two presses between the same steps: one
+        self.scheme_changes.append({"t": t, "from": was, "scheme": name})
         self.say(f"scheme {name.upper()}")
         return name
 

@@ -98,7 +98,10 @@ def test_a_headless_practice_switching_scheme_and_nu_replays_frame_for_frame(tmp
     names = ["hacs2", "hacs3", "hacs2", "hacs2", "hacs3"]
     assert [c["scheme"] for c in card.run["scheme_changes"]] == names
     assert card.run["scheme_changes"][0]["t"] == pytest.approx(1.2, abs=0.02)
-    assert "HACS3 (switched at 1.2" in card_lines(card)[-1]
+    assert [c["from"] for c in card.run["scheme_changes"]] == ["hacs1", *names[:-1]]
+    last = card.run["scheme_changes"][-1]["t"]
+    assert card_lines(card)[-1].startswith("… → HACS2 at 3.2")
+    assert f"→ HACS3 at {last:.2f} s  nu_p 0.65" in card_lines(card)[-1]
 
     recording = load_recording(tmp_path / "ride.json")
     assert [name for _, name, _ in recording.scheme_changes] == names
