@@ -48,6 +48,11 @@ def card_renderable(card: ScoreCard) -> Panel:
     title = " · ".join(_name(run.get(k, "?")) for k in ("course", "rider", "scheme"))
     sens = run.get("sensitivities") or {}
     sens_txt = ", ".join(f"{k}={v:g}" for k, v in sens.items())
+    switches = run.get("scheme_changes") or []  # practice's live scheme switches (C)
+    if switches:
+        sens_txt += "\nscheme switched to " + ", ".join(
+            f"{c['scheme']} at {c['t']:.2f} s" for c in switches
+        )
     status = card.status
     verdict = f"[red]{status}[/]" + ("" if card.reason == status else f" ({card.reason})")
     if status == "completed":
@@ -218,7 +223,7 @@ def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
     table = Table(title=title)
     for col in header:
         just = "left" if col in ("course", "rider", "scheme") else "right"
-        table.add_column(escape(col), justify=just)  # "[s]" is not rich markup
+        table.add_column(escape(col), justify=just, overflow="fold")  # "[s]": not markup
     for row in cells:
         table.add_row(*(_name(c) for c in row))  # user-given names: escaped, no markup
     return table
@@ -282,7 +287,7 @@ def plot_scores(rows: list[dict], path) -> str:
     used_status: set[str] = set()
     for ax, name in zip(axes[0], swept or [None], strict=True):
         if name is None:
-            labels = [" · ".join(line) for line in lines]
+            labels = [_plot_text(" · ".join(line)) for line in lines]
             stats = [
                 _mean_sd(
                     [

@@ -56,7 +56,12 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("recording: record and replay runs", ("pure_courses.recording", "pure_courses.config.record")),
     (
         "runs: one run from a spec, cohorts, tuning",
-        ("pure_courses.runner", "pure_courses.cohort", "pure_courses.tune"),
+        (
+            "pure_courses.runner",
+            "pure_courses.cohort",
+            "pure_courses.config.cohort",
+            "pure_courses.tune",
+        ),
     ),
     (
         "view and outputs: pygame-ce painter, practice, snapshots, video, terminal cards, files",

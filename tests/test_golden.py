@@ -26,8 +26,8 @@ from pure_courses.scoring import ScoreKeeper
 # course: (sha256 of the frames' reprs, sha256 of the score card JSON with sorted keys)
 GOLDEN = {
     "braking": (
-        "d4eeb0ea8e74e7227d285c7da45cfd0d67a26d8824cd529eebccc41ebe734bf1",
-        "d803f90a77c15c5c278bbd11aae84fabcf5eb9e7377c20d94be00faec6499e64",
+        "28d64f8b72bc995034155adf1709fcd8208103895f64a67f895e2381b7c90c7a",
+        "805e65fb3421f34ac4f98d9e5820489711cf160caef923f3fff5e0e40d4d5394",
     ),
     "hallway-forward": (
         "15a0e02213416957468b3abac11e903672bf49b747910195140ada0fe7ac0700",

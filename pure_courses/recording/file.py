@@ -13,7 +13,11 @@ File layout (format version 1)::
 
 ``course``/``profile`` carry ``"data"`` (the YAML mapping) instead of ``"text"`` when the object
 was not read from a file. Live changes of the sensitivities during a run (practice mode's +/-)
-are recorded with the step before which they took effect, and replayed at the same step.
+are recorded with the step before which they took effect, and replayed at the same step; so are
+live switches of the scheme (practice mode's C), ``"scheme_changes": [[step, "hacs2", [I_f,
+I_l]], ...]`` with the integral of ``tau_tilde`` [s] each plane's new scheme started from, and the
+sensitivities it took at that step in ``sensitivity_changes``: the replay sets that state instead
+of deriving it again. A file without ``scheme_changes`` (older recordings) has none.
 """
 
 from __future__ import annotations
@@ -83,6 +87,10 @@ class Recording:
         How the recorded run ended (reason, t, steps, x, y), if it ended.
     sensitivity_changes : tuple of (int, dict)
         Live changes: before control step ``n`` the sensitivities became ``dict``.
+    scheme_changes : tuple of (int, str, (float, float))
+        Live switches: before control step ``n`` the scheme became ``str``, its integral of
+        ``tau_tilde`` [s] in the sagittal and frontal planes as given (applied before the
+        sensitivity change of the same step).
     """
 
     steps: tuple[int, ...]
@@ -102,6 +110,7 @@ class Recording:
     course_data: dict[str, Any] | None = None
     profile_data: dict[str, Any] | None = None
     sensitivity_changes: tuple[tuple[int, dict[str, float]], ...] = ()
+    scheme_changes: tuple[tuple[int, str, tuple[float, float]], ...] = ()
     source_path: str = field(default="<recording>", compare=False)
 
     @property
@@ -166,6 +175,7 @@ class Recording:
             },
             "result": self.result,
             "sensitivity_changes": [[n, dict(v)] for n, v in self.sensitivity_changes],
+            "scheme_changes": [[n, name, list(state)] for n, name, state in self.scheme_changes],
         }
 
 
@@ -286,5 +296,9 @@ def load_recording(path: str | Path) -> Recording:
         policy=rec.policy,
         result=rec.result,
         sensitivity_changes=tuple((n, dict(m)) for n, m in rec.sensitivity_changes),
+        scheme_changes=tuple(
+            (n, name.lower(), (float(i_f), float(i_l)))
+            for n, name, (i_f, i_l) in rec.scheme_changes
+        ),
         source_path=str(path),
     )

@@ -91,7 +91,9 @@ class Recorder:
         self.targets: list[tuple[float, float, float]] = []
         self.result: dict[str, Any] | None = None
         self.sensitivity_changes: list[tuple[int, dict[str, float]]] = []
+        self.scheme_changes: list[tuple[int, str, tuple[float, float]]] = []
         self._last_sens: dict[str, float] = {}
+        self._last_scheme: Any = None  # the scheme object: a switch makes new ones
         self.end_reason: str | None = None  # a front end's name for a requested end (max-time)
 
     def attach(self, sim: Simulation) -> None:
@@ -122,18 +124,28 @@ class Recorder:
             "policy": getattr(sim.policy, "name", "") or type(sim.policy).__name__,
         }
         self._last_sens = dict(sim.loop.sensitivities())
+        self._last_scheme = sim.loop.plane_f.scheme
         if sim.step_index == 0:
             self.steps.clear()
             self.targets.clear()
             self.sensitivity_changes.clear()
+            self.scheme_changes.clear()
             self.result = None
 
     def before_step(self, sim: Simulation) -> None:
-        """Note a live change of the sensitivities, with the step it takes effect before."""
-        if sim.step_index == 0 and self.sensitivity_changes:  # restarted
+        """Note a live change of the scheme or the sensitivities, with the step it takes effect
+        before; a scheme switch always notes the sensitivities the new scheme took."""
+        if sim.step_index == 0 and (self.sensitivity_changes or self.scheme_changes):  # restarted
             self.sensitivity_changes.clear()
+            self.scheme_changes.clear()
         sens = sim.loop.sensitivities()
-        if sens != self._last_sens:
+        loop = sim.loop
+        switched = loop.plane_f.scheme is not self._last_scheme
+        if switched:
+            state = (float(loop.plane_f.scheme.integral), float(loop.plane_l.scheme.integral))
+            self.scheme_changes.append((sim.step_index, loop.scheme_name, state))
+            self._last_scheme = loop.plane_f.scheme
+        if switched or sens != self._last_sens:
             self.sensitivity_changes.append((sim.step_index, dict(sens)))
             self._last_sens = dict(sens)
 
@@ -181,6 +193,7 @@ class Recorder:
             targets=tuple(self.targets),
             result=self.result,
             sensitivity_changes=tuple(self.sensitivity_changes),
+            scheme_changes=tuple(self.scheme_changes),
             source_path=str(self.path or "<recording>"),
             **self._meta,
         )
@@ -195,31 +208,61 @@ class Recorder:
 
 
 class _SensitivityScript:
-    """Observer that applies recorded live sensitivity changes before their steps."""
+    """Observer that applies recorded live scheme switches, then sensitivity changes, before
+    their steps."""
 
-    def __init__(self, changes: tuple[tuple[int, dict[str, float]], ...]):
-        self.changes = changes
-        self._next = 0
+    def __init__(
+        self,
+        changes: tuple[tuple[int, dict[str, float]], ...],
+        schemes: tuple[tuple[int, str, tuple[float, float]], ...] = (),
+    ):
+        self.changes, self.schemes = changes, schemes
+        self._next = self._next_scheme = 0
 
     def on_start(self, sim: Simulation) -> None:
-        self._next = 0
+        self._next = self._next_scheme = 0
 
     def before_step(self, sim: Simulation) -> None:
+        from pure_courses.control.switch import switch_scheme
+
         if sim.step_index == 0:
-            self._next = 0
+            self._next = self._next_scheme = 0
+        schemes = self.schemes
+        while self._next_scheme < len(schemes) and schemes[self._next_scheme][0] <= sim.step_index:
+            _, name, (i_f, i_l) = schemes[self._next_scheme]
+            switch_scheme(sim.loop, name)
+            sim.loop.plane_f.scheme.integral = i_f  # as recorded, not derived again
+            sim.loop.plane_l.scheme.integral = i_l
+            self._next_scheme += 1
         while self._next < len(self.changes) and self.changes[self._next][0] <= sim.step_index:
             sim.loop.set_sensitivities(**self.changes[self._next][1])
             self._next += 1
 
 
 class _FinalSensitivities:
-    """Names the sensitivities a replayed run ended with (and the live changes) on its card."""
+    """Names the scheme and sensitivities a replayed run ended with (and the live changes) on
+    its card."""
 
-    def __init__(self, keeper: Any, changes: tuple[tuple[int, dict[str, float]], ...]):
-        self.keeper, self.changes = keeper, changes
+    def __init__(
+        self,
+        keeper: Any,
+        changes: tuple[tuple[int, dict[str, float]], ...],
+        schemes: tuple[tuple[int, str, tuple[float, float]], ...] = (),
+        scheme: str = "",
+    ):
+        self.keeper, self.changes, self.schemes = keeper, changes, schemes
+        self.scheme = scheme  # the scheme the run started with
 
     def on_end(self, sim: Simulation, result: RunResult) -> None:
         self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
+        if self.schemes:
+            dt = sim.config.dt
+            self.keeper.run_info["scheme"] = sim.loop.scheme_name
+            before = [self.scheme, *(name for _, name, _ in self.schemes)]
+            self.keeper.run_info["scheme_changes"] = [
+                {"t": n * dt, "from": was, "scheme": name}
+                for (n, name, _), was in zip(self.schemes, before, strict=False)
+            ]
         if self.changes:
             self.keeper.run_info["sensitivity_changes"] = [
                 {"step": n, **values} for n, values in self.changes
@@ -234,7 +277,11 @@ def replay_score_keeper(sim: Simulation, recording: Recording, source: str = "")
 
     keeper = ScoreKeeper.for_simulation(sim, {"replay_of": source or recording.source_path})
     keeper.end_reason = (recording.result or {}).get("end_reason")
-    sim.add_observer(_FinalSensitivities(keeper, recording.sensitivity_changes))
+    sim.add_observer(
+        _FinalSensitivities(
+            keeper, recording.sensitivity_changes, recording.scheme_changes, recording.scheme
+        )
+    )
     sim.add_observer(keeper)
     return keeper
 
@@ -268,6 +315,6 @@ def simulation_from_recording(recording: Recording | str | Path) -> Simulation:
         seed=rec.seed,
         config=config,
     )
-    if rec.sensitivity_changes:
-        sim.add_observer(_SensitivityScript(rec.sensitivity_changes))
+    if rec.sensitivity_changes or rec.scheme_changes:
+        sim.add_observer(_SensitivityScript(rec.sensitivity_changes, rec.scheme_changes))
     return sim

@@ -30,7 +30,19 @@ METRICS = {
     "braking_time_s": "braking time (s)",
 }
 TUNE_COURSES = ("braking", "turn-left-0.9")
-COLUMNS = ("cohort", "id", "group", "experience", "sex", "trial", "seed", "completed", *METRICS)
+COLUMNS = (
+    "cohort",
+    "id",
+    "group",
+    "experience",
+    "sex",
+    "trial",
+    "seed",
+    "completed",
+    "in_lane",
+    "braked_on",
+    *METRICS,
+)
 
 
 @dataclass
@@ -82,6 +94,9 @@ def _individual(task: tuple) -> list[dict]:
             trial=k + 1,
             seed=seed,
             completed=card.completed,
+            in_lane=not any(i.kind == "tape_crossing" for i in card.infractions),
+            # "light": braked on seeing red; "lane": the lane ran out first (the rider's check)
+            braked_on=getattr(sim.policy.human, "cue", None) or "",
         )
         row.update({m: card.metrics.get(m) for m in METRICS})
         rows.append(row)
@@ -144,6 +159,7 @@ def _per_individual(rows: list[dict]) -> dict[str, dict]:
         d = out.setdefault(r["id"], {"group": _group_of(r), "rows": []})
         d["rows"].append(r)
     for d in out.values():
+        d["on_light"] = sum(r.get("braked_on") == "light" for r in d["rows"]) / len(d["rows"])
         for m in METRICS:
             vals = [r[m] for r in d["rows"] if r[m] is not None]
             d[m] = statistics.mean(vals) if vals else None
@@ -168,17 +184,24 @@ def _table(per_ind, rows, scheme, trials, tuned) -> str:
         f"# Human braking study ({scheme.upper()}, {trials} trial(s) each"
         f"{', sensitivities tuned per individual' if tuned else ', profile sensitivities'})",
         "",
-        "Mean ± sd over the individuals' means (completed trials only).",
+        "Mean ± sd over the individuals' means (completed trials only). In lane: no tape"
+        " crossing; braked on red: the stop began on seeing the light (otherwise the rider's"
+        " lane check began it before the light turned red).",
         "",
-        "| group | n | completed | " + " | ".join(METRICS.values()) + " |",
-        "|---" * (3 + len(METRICS)) + "|",
+        "| group | n | completed | in lane | braked on red | "
+        + " | ".join(METRICS.values())
+        + " |",
+        "|---" * (5 + len(METRICS)) + "|",
     ]
     for g in groups:
         ids = [i for i, d in per_ind.items() if d["group"] == g]
         done = [r for r in rows if _group_of(r) == g]
         ok = sum(bool(r["completed"]) for r in done)
         cells = [_stats([per_ind[i][m] for i in ids if per_ind[i][m] is not None]) for m in METRICS]
-        lines.append(f"| {g} | {len(ids)} | {ok}/{len(done)} | " + " | ".join(cells) + " |")
+        lane = sum(bool(r["in_lane"]) for r in done)
+        red = sum(r["braked_on"] == "light" for r in done)
+        counts = f"{ok}/{len(done)} | {lane}/{len(done)} | {red}/{len(done)}"
+        lines.append(f"| {g} | {len(ids)} | {counts} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -192,11 +215,15 @@ def _figure(per_ind, path: Path, scheme: str) -> Path:
     fig, axes = plt.subplots(1, len(METRICS), figsize=(3.1 * len(METRICS), 3.6))
     for ax, (m, label) in zip(axes, METRICS.items(), strict=True):
         for x, g in enumerate(groups):
-            vals = [d[m] for d in per_ind.values() if d["group"] == g and d[m] is not None]
+            inds = [d for d in per_ind.values() if d["group"] == g and d[m] is not None]
+            vals = [d[m] for d in inds]
             if not vals:
                 continue
-            jitter = [x + 0.08 * (k - (len(vals) - 1) / 2) for k in range(len(vals))]
-            ax.plot(jitter, vals, "o", color=f"C{x}", alpha=0.7, ms=5)
+            for k, d in enumerate(inds):
+                # Filled: most trials' stop began on the red light; hollow: on the lane check.
+                face = f"C{x}" if d["on_light"] > 0.5 else "none"
+                xk = x + 0.08 * (k - (len(vals) - 1) / 2)
+                ax.plot([xk], [d[m]], "o", color=f"C{x}", mfc=face, alpha=0.8, ms=5)
             sd = statistics.stdev(vals) if len(vals) > 1 else 0.0
             ax.errorbar(
                 [x + 0.35], [statistics.mean(vals)], yerr=[sd], fmt="s", color="k", capsize=4
@@ -205,7 +232,8 @@ def _figure(per_ind, path: Path, scheme: str) -> Path:
         ax.set_title(label, fontsize=9)
         ax.set_xlim(-0.5, len(groups) - 0.2)
     fig.suptitle(
-        f"Human braking study ({scheme.upper()}): individuals (dots), mean ± sd (black)",
+        f"Human braking study ({scheme.upper()}): individuals (dots: filled = stop began on the"
+        " red light, hollow = on the rider's lane check), mean ± sd (black)",
         fontsize=10,
     )
     fig.tight_layout()

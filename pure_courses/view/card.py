@@ -90,5 +90,11 @@ def card_lines(card: Any, listed: int = _MAX_LISTED) -> list[str]:
         lines.append("no infractions")
     run = card.run
     sens = "  ".join(f"{k} {v:.2f}" for k, v in (run.get("sensitivities") or {}).items())
-    lines.append(f"{str(run.get('scheme', '')).upper()}  {sens}   seed {run.get('seed', '?')}")
+    scheme = str(run.get("scheme", "")).upper()
+    switches = run.get("scheme_changes") or []
+    if switches:  # live switches in practice: which scheme rode when (the last three)
+        shown = switches[-3:]
+        start = "…" if len(switches) > 3 else str(shown[0].get("from", "")).upper()
+        scheme = " → ".join([start, *(f"{c['scheme'].upper()} at {c['t']:.2f} s" for c in shown)])
+    lines.append(f"{scheme}  {sens}   seed {run.get('seed', '?')}")
     return lines

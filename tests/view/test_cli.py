@@ -142,20 +142,34 @@ def test_no_display_is_one_line_and_exit_2(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+def _wait_for_cpu(pid: int, seconds: float) -> None:
+    """Wait until process ``pid`` has used ``seconds`` of CPU (a point in its work, whatever
+    the machine's load)."""
+    import os
+    import time
+
+    tick = os.sysconf("SC_CLK_TCK")
+    deadline = time.time() + 60
+    while time.time() < deadline:
+        fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / tick >= seconds:
+            return
+        time.sleep(0.02)
+
+
 @pytest.mark.slow
 def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
     import os
     import signal
     import subprocess
     import sys
-    import time
 
-    script = write_script(tmp_path, "[{t: 0.5, down: w}]\n")
+    script = write_script(tmp_path, "[{t: 0.5, down: w}, {t: 1.0, up: w}]\n")  # then stand
     out = tmp_path / "card.json"
     rec = tmp_path / "ride.json"
     (tmp_path / "slow.yaml").write_text(  # a long course, so the ride is still going at SIGINT
         "name: long\narena: {min: [0, 0], max: [4, 400]}\nstart: {x: 2, y: 1}\n"
-        "time_limit_s: 3000\nroute: [[2, 1], [2, 399]]\ngoal: {center: [2, 399], radius: 0.3}\n"
+        "time_limit_s: 600\nroute: [[2, 1], [2, 399]]\ngoal: {center: [2, 399], radius: 0.3}\n"
     )
     proc = subprocess.Popen(
         [sys.executable, "-m", "pure_courses.cli", "practice", "slow.yaml", "--headless",
@@ -163,7 +177,7 @@ def test_ctrl_c_in_practice_exits_130_and_keeps_the_card(tmp_path):
         cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env=dict(os.environ),
     )  # fmt: skip
-    time.sleep(4.0)
+    _wait_for_cpu(proc.pid, 1.5)  # past start-up (~0.7 s); 600 s simulated take ~3 s more
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
@@ -184,3 +198,33 @@ def test_json_dash_writes_the_card_to_stdout(tmp_path, capsys):
     card = json.loads(captured.out)  # only the JSON on stdout
     assert card["status"] == "timeout" and card["reason"] == "max-time"
     assert not (tmp_path / "-").exists() and not __import__("pathlib").Path("-").exists()
+
+
+def test_a_key_script_switching_the_scheme_replays_to_the_same_card(tmp_path, capsys):
+    """practice --key-script with `c` --record, then replay --json: the same card."""
+    from pure_courses.cli import main
+
+    script = write_script(
+        tmp_path,
+        "[{t: 0.3, down: w}, {t: 1.5, down: c}, {t: 1.6, up: c}, {t: 2.4, down: c}, {t: 3, up: w}]\n",
+    )
+    rec, card_out, again_out = (
+        tmp_path / "ride.json",
+        tmp_path / "card.json",
+        tmp_path / "again.json",
+    )
+    argv = ["practice", "hallway-forward", "--headless", "--key-script", str(script),
+            "--scheme", "hics2", "--max-seconds", "4", "--record", str(rec),
+            "--json", str(card_out)]  # fmt: skip
+    assert main(argv) == 0
+    card = json.loads(card_out.read_text())
+    assert card["scheme"] == "hacs2"  # hics2 -> hacs1 -> hacs2
+    assert [c["scheme"] for c in card["scheme_changes"]] == ["hacs1", "hacs2"]
+    t1, t2 = (c["t"] for c in card["scheme_changes"])
+    assert t1 == pytest.approx(1.5, abs=0.011) and t2 == pytest.approx(2.4, abs=0.011)
+    printed = capsys.readouterr().out
+    assert f"scheme switched to hacs1 at {t1:.2f} s, hacs2 at {t2:.2f} s" in printed
+    assert main(["replay", str(rec), "--json", str(again_out)]) == 0
+    again = json.loads(again_out.read_text())
+    for key in ("status", "score", "terms", "metrics", "infractions", "scheme", "scheme_changes"):
+        assert again[key] == card[key], key
