@@ -182,6 +182,9 @@ class Sensors:
                 self._tare_sum_l += raw_l
             self.tau_p_f = self.tau_p_l = 0.0
             if t + 0.5 * self.dt >= self.config.tare_s:
+                if self._tare_n == 0:  # a tare shorter than half a step: this sample is it
+                    self._tare_n = 1
+                    self._tare_sum_f, self._tare_sum_l = raw_f, raw_l
                 self.tare_f = self._tare_sum_f / self._tare_n
                 self.tare_l = self._tare_sum_l / self._tare_n
                 self.tared = True

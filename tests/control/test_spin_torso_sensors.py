@@ -111,6 +111,19 @@ def test_tare_zeroes_the_offset_measured_while_upright():
     assert r[-1, 1] == pytest.approx(10.0, abs=1e-3)  # later moments arrive, offset removed
 
 
+def test_a_tare_shorter_than_a_step_takes_the_first_sample():
+    from dataclasses import replace
+
+    from pure_courses.control import Sensors
+
+    sens = Sensors(replace(SensorConfig(), tare_s=5e-7), 0.005)  # a recording allowed this
+    zero = (0.0,) * 6
+    for k in range(3):
+        sens.read(k * 0.005, zero, zero, 0.0, 0.0, 0.0, 5.0, -3.0)
+    assert sens.tared and math.isfinite(sens.tare_f) and math.isfinite(sens.tare_l)
+    assert math.isfinite(sens.tau_p_f) and math.isfinite(sens.tau_p_l)
+
+
 def test_same_seed_same_run_and_noise_changes_with_seed():
     prof = load_profile("nominal")
     cfg = LoopConfig(sensors=SensorConfig(noise=SensorNoise.typical()))
