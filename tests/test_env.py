@@ -211,6 +211,20 @@ def test_reset_options_switch_course_and_generated_family(monkeypatch):
         env.reset(options={"family": "corridor", "seed": 1})
 
 
+def test_reset_rides_a_course_of_the_real_generator():
+    from pure_courses.course.generate import families, generate_course
+
+    env = CourseEnv("slalom")
+    for family in families():
+        obs, _ = env.reset(seed=0, options={"family": family, "seed": 3})
+        assert env.sim.course.name == generate_course(family, 3)["name"]
+        assert obs in env.observation_space
+        obs, *_ = env.step([0.3, 0.0, 0.0])
+        assert np.all(np.isfinite(obs))
+    env.reset(seed=0, options={"family": "turn", "seed": 5, "params": {"angle_deg": 90}})
+    assert env.sim.course.name == generate_course("turn", 5, angle_deg=90)["name"]
+
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [
