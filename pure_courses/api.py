@@ -291,7 +291,7 @@ def run(
     if snapshots:
         from pure_courses.view.snapshot import snapshot_observer
 
-        sim.add_observer(snapshot_observer(sim, snapshots))
+        sim.add_observer(snapshot_observer(sim, snapshots, card=lambda: keeper.card))
     sim.run()
     if sink is not None:
         sink.close(keeper.card)  # the card goes into the recording

@@ -168,7 +168,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.snapshot:
         from pure_courses.view.snapshot import snapshot_observer
 
-        sim.add_observer(snapshot_observer(sim, args.snapshot))
+        sim.add_observer(snapshot_observer(sim, args.snapshot, card=lambda: keeper.card))
     from pure_courses.view.options import attach_watchers
 
     attach_watchers(sim, args, card=lambda: keeper.card)

@@ -84,13 +84,15 @@ class SnapshotObserver:
         ``SnapshotRequest`` s or ``t=SECONDS:PATH`` strings.
     size : (int, int)
         Image size [px].
+    card : callable, optional
+        Returns the run's score card at the end (the run's
+        :class:`~pure_courses.scoring.ScoreKeeper` owns it and observes before this observer):
+        an ``end`` image shows it beside the map; without it the end image is the map alone.
 
     Notes
     -----
     The renderer is built at ``on_start(sim)`` (``sim.run()`` calls it), from the simulation's
-    course, rider and drivetrain. For ``end`` requests it scores the run itself (a
-    :class:`~pure_courses.scoring.ScoreKeeper`), so the end image shows the score card.
-    :attr:`saved` lists the files written.
+    course, rider and drivetrain. :attr:`saved` lists the files written.
 
     Examples
     --------
@@ -99,14 +101,14 @@ class SnapshotObserver:
     [1.0, inf]
     """
 
-    def __init__(self, requests, size: tuple[int, int] | None = None):
+    def __init__(self, requests, size: tuple[int, int] | None = None, card: Any = None):
+        self.card = card
         self.pending = [
             r if isinstance(r, SnapshotRequest) else parse_snapshot_spec(r) for r in requests
         ]
         self.size = size
         self.saved: list[Path] = []
         self.renderer = None
-        self.keeper = None
         self._sim = None
 
     def on_start(self, sim: Any) -> None:
@@ -114,33 +116,23 @@ class SnapshotObserver:
 
         self._sim = sim
         self.renderer = Renderer.for_simulation(sim, self.size or SIZE_PX)
-        if any(r.at_end for r in self.pending):
-            from pure_courses.scoring import ScoreKeeper
-
-            self.keeper = ScoreKeeper.for_simulation(sim)
 
     def on_frame(self, frame: Any) -> None:
         if self.renderer is None:
             raise RuntimeError("SnapshotObserver.on_start(sim) was not called (use sim.run())")
         self.renderer.on_frame(frame)
-        if self.keeper is not None:
-            self.keeper.on_frame(frame)
         for request in due(self.pending, frame.t):
             self._save(request, None)
 
     def on_end(self, sim: Any, result: Any) -> None:
         if self.renderer is None or not self.pending:
             return
-        card = None
-        if self.keeper is not None:
-            self.keeper.run_info["sensitivities"] = dict(sim.loop.sensitivities())
-            self.keeper.on_end(sim, result)
-            card = self.keeper.card
+        card = self.card() if self.card is not None else None
         for request in list(self.pending):
-            self._save(request, card)
+            self._save(request, card, at_end=True)
         self.pending.clear()
 
-    def _save(self, request: SnapshotRequest, card: Any) -> None:
+    def _save(self, request: SnapshotRequest, card: Any, at_end: bool = False) -> None:
         from pure_courses.view.card import card_lines, card_title
         from pure_courses.view.render import HudState
 
@@ -151,13 +143,16 @@ class SnapshotObserver:
                 self.renderer.end_snapshot(request.path, card_title(card), lines, shown)
             )
             return
-        hud = HudState.from_sim(self._sim)
+        hud = None if at_end else HudState.from_sim(self._sim)  # the end without a card: the map
         self.saved.append(self.renderer.snapshot(request.path, hud=hud))
 
 
-def snapshot_observer(sim: Any, specs, size: tuple[int, int] | None = None) -> SnapshotObserver:
+def snapshot_observer(
+    sim: Any, specs, size: tuple[int, int] | None = None, card: Any = None
+) -> SnapshotObserver:
     """A :class:`SnapshotObserver` for ``sim`` from ``t=SECONDS:PATH`` / ``t=end:PATH`` strings
-    (``run --snapshot``); add it with ``sim.add_observer`` before ``sim.run()``."""
-    observer = SnapshotObserver(specs, size)
+    (``run --snapshot``), showing the run's ``card()`` at the end; add it with
+    ``sim.add_observer`` after the run's score keeper and before ``sim.run()``."""
+    observer = SnapshotObserver(specs, size, card)
     observer.on_start(sim)
     return observer

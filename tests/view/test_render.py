@@ -104,11 +104,15 @@ def test_camera_fits_small_arenas_and_follows_in_large_ones():
 def test_snapshot_observer_saves_the_requested_moments(tmp_path):
     sim = timeline_sim("hallway-forward", lean(5.0))
     specs = [f"t=1.0:{tmp_path / 'one.png'}", f"t=end:{tmp_path / 'end.png'}"]
-    obs = SnapshotObserver(specs)
+    from pure_courses.scoring import ScoreKeeper
+
+    keeper = ScoreKeeper.for_simulation(sim)  # the run owns the card; the observer shows it
+    sim.add_observer(keeper)
+    obs = SnapshotObserver(specs, card=lambda: keeper.card)
     sim.add_observer(obs)
     sim.run(max_time=2.0)
     assert [p.name for p in obs.saved] == ["one.png", "end.png"]
-    assert obs.keeper.card is not None
+    assert keeper.card is not None
     assert pygame.image.load(tmp_path / "one.png").get_size() == (1280, 720)
     width, height = pygame.image.load(tmp_path / "end.png").get_size()
     assert width > 1280 and height == 720  # the card beside the map
@@ -116,6 +120,10 @@ def test_snapshot_observer_saves_the_requested_moments(tmp_path):
     sim2.add_observer(snapshot_observer(sim2, [f"t=0.5:{tmp_path / 'half.png'}"]))
     sim2.run(max_time=1.0)
     assert (tmp_path / "half.png").is_file()
+    sim3 = timeline_sim("hallway-forward", lean(5.0))  # no card given: the end is the map alone
+    sim3.add_observer(SnapshotObserver([f"t=end:{tmp_path / 'map.png'}"]))
+    sim3.run(max_time=1.0)
+    assert pygame.image.load(tmp_path / "map.png").get_size() == (1280, 720)
 
 
 @pytest.mark.parametrize(
