@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import signal
 import sys
 from collections.abc import Callable, Sequence
 
@@ -22,7 +23,7 @@ from pure_courses.errors import PureCoursesError
 from pure_courses.outputs import printable
 from pure_courses.paths import courses_dir, rider_models_dir
 
-__all__ = ["build_parser", "main"]
+__all__ = ["build_parser", "main", "run"]
 
 EXIT_OK = 0
 EXIT_USER_ERROR = 2
@@ -332,3 +333,16 @@ def main(argv: Sequence[str] | None = None) -> int:
             file=sys.stderr,
         )
         return EXIT_INTERRUPTED
+
+
+def run() -> None:
+    """The ``pure-courses`` program: :func:`main`, then exit with its code. Once the command has
+    finished, a Ctrl-C or SIGTERM that comes while the interpreter shuts down is ignored, so it
+    cannot turn a finished command into one killed by the signal."""
+    try:
+        code = main()
+    except KeyboardInterrupt:  # between the command's end and main's return
+        code = EXIT_INTERRUPTED
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    sys.exit(code)

@@ -1,5 +1,5 @@
 """``python -m pure_courses.cli``: the ``pure-courses`` command."""
 
-from pure_courses.cli import main
+from pure_courses.cli import run
 
-raise SystemExit(main())
+run()
