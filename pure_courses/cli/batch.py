@@ -124,7 +124,6 @@ def _batch(args: argparse.Namespace) -> int:
         check_size,
         load_batch_spec,
         preflight,
-        run_batch,
         spec_from_options,
     )
     from pure_courses.outputs import OutputPath, check_dir, check_outputs, printable
@@ -206,6 +205,39 @@ def _batch(args: argparse.Namespace) -> int:
         disable=args.no_progress or not console.is_terminal,
     )
     state = {"failed": 0}
+    t0 = time.perf_counter()
+    try:
+        outcome = _run_with_progress(progress, state, console, spec, out, jobs, args, max_runs)
+    except KeyboardInterrupt:  # a Ctrl-C once the runs had ended (the runs catch their own)
+        outcome = _outcome_on_disk(out, time.perf_counter() - t0)
+    interrupted = _write_summary(outcome, out, console, bool(args.cohort)) or outcome.interrupted
+    if interrupted:
+        console.print(
+            f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
+            markup=False,
+            soft_wrap=True,  # one line a script can read, whatever the width
+        )
+        return 130
+    return 1 if outcome.failed else 0
+
+
+def _outcome_on_disk(out: Path, wall_s: float):
+    """The batch as its results file holds it, marked interrupted (the runs ended, then a signal
+    came before the summary)."""
+    from pure_courses.batch.executors import BatchOutcome
+    from pure_courses.batch.store import COLUMNS, _check_row
+    from pure_courses.journal import read_journal
+
+    path = out / "results.csv"
+    rows = list(read_journal(path, COLUMNS, _check_row)[0].values()) if path.exists() else []
+    failed = sum(r.get("status") == "error" for r in rows)
+    return BatchOutcome(rows, len(rows), 0, failed, True, wall_s, out)
+
+
+def _run_with_progress(progress, state, console, spec, out, jobs, args, max_runs):
+    """``run_batch`` under the progress bar; returns its outcome."""
+    from pure_courses.batch import run_batch
+
     with progress:
         task = progress.add_task("runs", total=None, failed=0)
 
@@ -215,7 +247,7 @@ def _batch(args: argparse.Namespace) -> int:
             if not progress.live.is_started and (done % max(1, todo // 10) == 0 or done == todo):
                 console.print(f"  {done}/{todo} runs, {state['failed']} failed")
 
-        outcome = run_batch(
+        return run_batch(
             spec,
             out,
             jobs=jobs,
@@ -227,15 +259,6 @@ def _batch(args: argparse.Namespace) -> int:
             max_runs=max_runs,
             warn=lambda line: console.print(f"warning: {line}", markup=False, soft_wrap=True),
         )
-    interrupted = _write_summary(outcome, out, console, bool(args.cohort)) or outcome.interrupted
-    if interrupted:
-        console.print(
-            f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
-            markup=False,
-            soft_wrap=True,  # one line a script can read, whatever the width
-        )
-        return 130
-    return 1 if outcome.failed else 0
 
 
 def _cohort_spec(spec, args: argparse.Namespace, out: Path):
