@@ -209,9 +209,19 @@ def _batch(args: argparse.Namespace) -> int:
     try:
         outcome = _run_with_progress(progress, state, console, spec, out, jobs, args, max_runs)
     except KeyboardInterrupt:  # a Ctrl-C once the runs had ended (the runs catch their own)
-        outcome = _outcome_on_disk(out, time.perf_counter() - t0)
-    interrupted = _write_summary(outcome, out, console, bool(args.cohort)) or outcome.interrupted
-    if interrupted:
+        outcome = None
+    late = False
+    for attempt in range(3):  # a Ctrl-C while the summary is written: write it again
+        try:
+            if outcome is None:
+                outcome = _outcome_on_disk(out, time.perf_counter() - t0)
+            late = _write_summary(outcome, out, console, bool(args.cohort)) or late
+            break
+        except KeyboardInterrupt:
+            late = True
+            if attempt == 2:
+                raise
+    if late or outcome.interrupted:
         console.print(
             f"interrupted: finished runs are saved; continue with --out {printable(out)} --resume",
             markup=False,
