@@ -51,7 +51,8 @@ _KINDS = ("course", "profile", "batch", "keys", "policy", "record", "drivetrain"
 def _add_validate(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "validate",
-        help="check courses, rider profiles, batch specs, key scripts, policy and record files",
+        help="check courses, rider profiles, cohorts, batch specs, key scripts, policy and record "
+        "files",
         description="Check files of any kind a user writes. The kind is told from the content\n"
         "(or given with --kind). Prints 'ok  PATH  (kind: name)' for each valid file and one\n"
         "'FILE: key.path: message (line N)' line on stderr for each invalid one; exits with 2\n"
@@ -143,7 +144,8 @@ def _indent(text: str) -> int:
 def _add_schema(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "schema",
-        help="print the JSON Schema of a file kind (course, profile, batch, keys, policy, record)",
+        help="print the JSON Schema of a file kind (course, profile, batch, keys, policy, record, "
+        "drivetrain, cohort)",
         description="Print the JSON Schema (draft 2020-12) of a file kind, with descriptions,\n"
         "units, ranges and defaults, for editor autocompletion. The repository's schemas/\n"
         "holds each; shipped YAML files point at them on their first line.",
