@@ -184,6 +184,15 @@ class RecordingFile(Section):
             )
         return value
 
+    @field_validator("scheme", mode="after")
+    @classmethod
+    def _known_scheme(cls, value: str) -> str:
+        from pure_courses.control.schemes import SCHEMES
+
+        if value.lower() not in SCHEMES:
+            raise fault(f"unknown scheme {value!r}; valid: {', '.join(SCHEMES)}")
+        return value
+
     @field_validator("scheme_changes", mode="after")
     @classmethod
     def _known_schemes(cls, value: tuple[tuple[Any, ...], ...]) -> tuple[tuple[Any, ...], ...]:

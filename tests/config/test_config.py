@@ -345,6 +345,7 @@ def recording_doc(tmp_path_factory) -> dict:
             r"sim_config\.substep: unknown key; did you mean 'substeps'\?",
         ),
         (None, "seed", "x", r"seed: expected a whole number \(between 0 and \d+\), got string 'x'"),
+        (None, "scheme", "x", r"scheme: unknown scheme 'x'; valid: baseline, hics1"),
     ],
 )
 def test_record_faults_same_words(tmp_path, capsys, recording_doc, section, key, value, pattern):
