@@ -23,14 +23,7 @@ from pure_courses.runner import SENSITIVITY_KEYS, RunSpec, run_once
 
 def execute(run: RunSpec, rerun_dir: str | None = None) -> dict[str, Any]:
     """Run one spec and return its result row; never raises (errors become rows)."""
-    row: dict[str, Any] = dict.fromkeys(COLUMNS, "")
-    row.update(
-        key=run.key,
-        course=Path(run.course).stem,
-        rider=Path(run.rider).stem,
-        scheme=run.scheme,
-        seed=run.seed,
-    )
+    row = _identity_row(run)
     try:
         setup = None
         if rerun_dir:
@@ -114,17 +107,22 @@ class _Worker:
         self.conn.close()
 
 
-def _died_row(run: RunSpec, code: int | None) -> dict[str, Any]:
-    row = dict.fromkeys(COLUMNS, "")
+def _identity_row(run: RunSpec) -> dict[str, Any]:
+    """A results row with only the run's identity filled in."""
+    row: dict[str, Any] = dict.fromkeys(COLUMNS, "")
     row.update(
         key=run.key,
         course=Path(run.course).stem,
         rider=Path(run.rider).stem,
         scheme=run.scheme,
         seed=run.seed,
-        status="error",
-        error=f"WorkerDied: the process running it ended with code {code}",
     )
+    return row
+
+
+def _died_row(run: RunSpec, code: int | None) -> dict[str, Any]:
+    row = _identity_row(run)
+    row.update(status="error", error=f"WorkerDied: the process running it ended with code {code}")
     return row
 
 
