@@ -3,6 +3,7 @@ novice rules, the profile section and the cohort files."""
 
 from __future__ import annotations
 
+import math
 import statistics
 
 import pytest
@@ -64,7 +65,9 @@ def test_able_bodied_pilot_brakes_on_the_light_on_hacs3(pilots):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not reproduced: the wheelchair pilot's stop begins on its lane check (README)",
+    reason="not reproduced: at the calibrated run-up the wheelchair pilot's lane check comes "
+    "before red; a run-up brisk enough for red makes it slower and longer than the able-bodied "
+    "pilot, against the published order (README; the two tests below)",
 )
 def test_wheelchair_pilot_brakes_on_the_light_on_hacs3(pilots):
     for seed in SEEDS:
@@ -80,6 +83,61 @@ def test_wheelchair_pilot_brakes_shorter_and_quicker(hacs3):
     # ... while the able-bodied rider uses more lean and a larger interaction moment
     assert _mean(ab, "torso_rom_deg") > _mean(mw, "torso_rom_deg")
     assert _mean(ab, "max_phri_nm") > _mean(mw, "max_phri_nm")
+
+
+def _ride(profile, scheme, seed, **options):
+    """One braking trial: the score card, the rider's braking state machine (None for the
+    idealised rider) and the largest forward lean [rad] of the run."""
+    sim = build_simulation(
+        resolve_course("braking"), profile, scheme, None, seed, "scripted", options
+    )
+    keeper = ScoreKeeper.for_simulation(sim, {})
+    sim.add_observer(keeper)
+    sim.run()
+    return keeper.card, sim.policy.human, keeper.lean[1]
+
+
+def test_body_limit_wheelchair_pilot_stops_slower_and_longer_from_red_on_hacs3(pilots):
+    # Why braking on red and "the wheelchair user shorter and quicker" do not fit together: the
+    # idealised rider (no reaction time, full backward range at the full lean rate from red)
+    # is the body's limit, and the wheelchair pilot's is slower and longer than the
+    # able-bodied pilot's (smaller backward range, less torque, slower lean, later torso).
+    ab = _ride(pilots["ab"], "hacs3", 0, braking="ideal")[0].metrics
+    mw = _ride(pilots["mw"], "hacs3", 0, braking="ideal")[0].metrics
+    assert mw["braking_time_s"] > ab["braking_time_s"] + 0.2
+    assert mw["braking_distance_m"] > ab["braking_distance_m"]
+
+
+def test_run_up_brisk_enough_for_red_makes_the_wheelchair_pilot_slower(pilots):
+    # The other side of the trade: with a brisker self-selected run-up (acceleration 0.8 m/s^2,
+    # easing onto the speed loop at 0.8 x the threshold) both pilots brake on red and stay in
+    # the lane, but the wheelchair pilot is then the slower and longer one.
+    brisk = {"accel_mps2": 0.8, "accel_ease_at": 0.8, "accel_ease_hold": 0.0}
+    cards = {}
+    for who, profile in pilots.items():
+        d = profile.to_dict()
+        d["human"] = {**d.get("human", {}), **brisk}
+        cards[who] = []
+        for seed in SEEDS:
+            card, human, _ = _ride(parse_profile(d), "hacs3", seed)
+            assert human.cue == "light", (who, seed)
+            assert "tape_crossing" not in [i.kind for i in card.infractions], (who, seed)
+            cards[who].append(card)
+    for key in ("braking_time_s", "braking_distance_m"):
+        assert _mean(cards["mw"], key) > _mean(cards["ab"], key), key
+
+
+def test_wheelchair_pilot_stops_on_hacs3_begin_before_red(pilots):
+    # ... so today's "shorter and quicker" is counted from a red that came during the stop:
+    # measured from where the stop began, the wheelchair pilot needs more than is scored.
+    for seed in SEEDS:
+        sim = build_simulation(resolve_course("braking"), pilots["mw"], "hacs3", None, seed)
+        keeper = ScoreKeeper.for_simulation(sim, {})
+        sim.add_observer(keeper)
+        sim.run()
+        human = sim.policy.human
+        assert human.cue == "lane" and human.t_brake < keeper.red_t, seed
+        assert sim.t - human.t_brake > keeper.card.metrics["braking_time_s"] + 0.2, seed
 
 
 @pytest.mark.parametrize("name", ["experienced", "novice-abi", "novice-mwcu"])
@@ -108,12 +166,44 @@ def test_both_pilots_complete_braking_with_all_five_schemes(five):
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not reproduced: the wheelchair pilot crosses with HICS-2 and HACS-2 (README)",
+    reason="not reproduced: the wheelchair pilot crosses with HICS-2 and HACS-2: its stop, "
+    "begun on its scheme-blind lane check, at the body's limit, needs more lane than is left "
+    "(README; test_wheelchair_pilots_slow_scheme_stops_need_more_lane_than_left)",
 )
 @pytest.mark.slow
 def test_both_pilots_stop_inside_the_lane_with_all_five_schemes(five):
     for cards in five.values():
         assert all(not c.infractions for cs in cards.values() for c in cs)
+
+
+@pytest.mark.parametrize("scheme", ["hics2", "hacs2"])
+def test_wheelchair_pilots_slow_scheme_stops_need_more_lane_than_left(pilots, scheme):
+    # Why the wheelchair pilot crosses with HICS-2 and HACS-2: the stop begins on its lane
+    # check (before red) and is at the body's limit from there on, yet rolls further than the
+    # lane that was left when it began.
+    course = resolve_course("braking")
+    for seed in SEEDS:
+        sim = build_simulation(course, pilots["mw"], scheme, None, seed)
+        track = []
+        sim.add_observer(_Positions(track))
+        sim.run()
+        human = sim.policy.human
+        assert human.cue == "lane", seed
+        y0 = next(y for t, y in track if t >= human.t_brake)
+        lane_end = max(pt[1] for pt in course.tape[0]) - course.footprint_m  # footprint meets tape
+        left = lane_end - y0
+        assert track[-1][1] - y0 > left, seed
+
+
+class _Positions:
+    def __init__(self, out):
+        self.out = out
+
+    def on_start(self, sim):
+        pass
+
+    def on_frame(self, f):
+        self.out.append((f.t, f.y))
 
 
 @pytest.mark.parametrize("who", ["ab", "mw"])
@@ -131,9 +221,21 @@ def test_rom_and_moment_hacs1_and_hacs3_below_hacs2(five, who, key):
     assert max(m["hacs1"], m["hacs3"]) < m["hacs2"], m
 
 
+def test_hacs1_at_the_wheelchair_pilots_nu_p_needs_more_forward_lean(pilots):
+    # Why HACS-1's ROM is not the lowest for the wheelchair pilot: at its nu_P (0.6) HACS-1
+    # commands at most phi_dot_max nu_P = 1.2 m/s, so the light is reached only with the lean's
+    # own push through the balance loop, nearly the whole forward range (HACS-3's integral
+    # gets there with less).
+    assert pilots["mw"].sensitivities.nu_p * 2.0 < 1.4  # 17.6 rad/s is 2 m/s
+    fwd = {s: _ride(pilots["mw"], s, 0)[2] for s in ("hacs1", "hacs3")}
+    assert math.degrees(fwd["hacs1"] - fwd["hacs3"]) > 2.0, fwd
+    assert fwd["hacs1"] > 0.9 * pilots["mw"].sagittal_range_rad[1], fwd
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="not reproduced: at the profile's nu_P HACS-1 needs more forward lean (README)",
+    reason="not reproduced: at the profile's nu_P HACS-1 needs more forward lean, and its "
+    "stop's lean-back moment, than HACS-3 (README; the test above)",
 )
 def test_rom_and_moment_hacs1_lowest_of_all_five(five):
     for cards in five.values():

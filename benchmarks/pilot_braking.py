@@ -1,0 +1,107 @@
+"""The experienced pilots on the braking test with all five schemes: what the human braking model
+gives, and what the idealised rider (the body's limit) gives, for the published pilot facts.
+
+    .venv/bin/python benchmarks/pilot_braking.py
+
+Seeds 0-2 (the seeds of tests/body/test_human.py), the pilots of cohorts/experienced.yaml at
+their profile sensitivities. Per pilot and scheme: what began the stop ("light" = red seen,
+"lane" = the rider's own lane check), tape crossings, braking time and distance as scored (from
+red), the same measured from the instant the rider began its stop, effort J, torso ROM with its
+forward / backward peaks, the largest interaction moment, and the idealised rider's
+(``braking="ideal"``: no reaction time, full backward range at the full lean rate) time,
+distance and crossings. Prints a markdown table (benchmarks/RESULTS.md, human riders).
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+
+from pure_courses.cohort import load_cohort
+from pure_courses.paths import courses_dir
+from pure_courses.runner import build_simulation, resolve_course
+from pure_courses.scoring import ScoreKeeper
+
+SEEDS = (0, 1, 2)
+SCHEMES = ("hacs1", "hacs3", "hics1", "hics2", "hacs2")
+
+
+class _Track:
+    """Where and when the rider began its stop, and where the run ended."""
+
+    def __init__(self, sim):
+        self.sim = sim
+        self.start = None  # (t, y) when the human model left green/react
+        self.end = (0.0, 0.0)
+
+    def on_start(self, sim) -> None:
+        pass
+
+    def on_frame(self, f) -> None:
+        human = self.sim.policy.human
+        if self.start is None and human is not None and human.t_brake is not None:
+            self.start = (f.t, f.y)
+        self.end = (f.t, f.y)
+
+
+def _run(profile, scheme, seed, options=None):
+    sim = build_simulation(
+        resolve_course("braking"), profile, scheme, None, seed, "scripted", options
+    )
+    keeper = ScoreKeeper.for_simulation(sim, {})
+    track = _Track(sim)
+    sim.add_observer(keeper)
+    sim.add_observer(track)
+    sim.run()
+    m = keeper.card.metrics
+    row = {
+        "crossed": any(i.kind == "tape_crossing" for i in keeper.card.infractions),
+        "time": m["braking_time_s"],
+        "dist": m["braking_distance_m"],
+        "J": m["braking_effort"],
+        "rom": m["torso_rom_deg"],
+        "fwd": math.degrees(keeper.lean[1]),
+        "back": -math.degrees(keeper.lean[0]),
+        "moment": m["max_phri_nm"],
+    }
+    human = sim.policy.human
+    if human is not None:
+        row["cue"] = human.cue
+        (t0, y0), (t1, y1) = track.start, track.end
+        row["own_time"], row["own_dist"] = t1 - t0, y1 - y0
+    return row
+
+
+def _mean(rows, key):
+    vals = [r[key] for r in rows if r[key] is not None]
+    return statistics.mean(vals) if vals else math.nan
+
+
+def main() -> None:
+    cohort = load_cohort(courses_dir().parent / "cohorts" / "experienced.yaml")
+    print(
+        "| pilot | scheme | cue | crossed | time s | distance m | from own start s / m | J "
+        "| ROM deg (fwd / back) | moment N m | ideal: s / m, crossed |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for ind in cohort.individuals:
+        profile = ind.profile()
+        for scheme in SCHEMES:
+            rows = [_run(profile, scheme, s) for s in SEEDS]
+            ideal = [_run(profile, scheme, s, {"braking": "ideal"}) for s in SEEDS]
+            cues = [r["cue"] for r in rows]
+            cue = ", ".join(f"{c} ×{cues.count(c)}" for c in ("light", "lane") if c in cues)
+            print(
+                f"| {ind.id} | {scheme} | {cue} | {sum(r['crossed'] for r in rows)}/3 "
+                f"| {_mean(rows, 'time'):.2f} | {_mean(rows, 'dist'):.2f} "
+                f"| {_mean(rows, 'own_time'):.2f} / {_mean(rows, 'own_dist'):.2f} "
+                f"| {_mean(rows, 'J'):.2f} "
+                f"| {_mean(rows, 'rom'):.1f} ({_mean(rows, 'fwd'):.1f} / {_mean(rows, 'back'):.1f}) "
+                f"| {_mean(rows, 'moment'):.1f} "
+                f"| {_mean(ideal, 'time'):.2f} / {_mean(ideal, 'dist'):.2f}, "
+                f"{sum(r['crossed'] for r in ideal)}/3 |"
+            )
+
+
+if __name__ == "__main__":
+    main()
