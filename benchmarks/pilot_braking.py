@@ -1,7 +1,7 @@
 """The experienced pilots on the braking test with all five schemes: what the human braking model
 gives, and what the idealised rider (the body's limit) gives, for the published pilot facts.
 
-    .venv/bin/python benchmarks/pilot_braking.py
+    .venv/bin/python benchmarks/pilot_braking.py [--scan]
 
 Seeds 0-2 (the seeds of tests/body/test_human.py), the pilots of cohorts/experienced.yaml at
 their profile sensitivities. Per pilot and scheme: what began the stop ("light" = red seen,
@@ -10,13 +10,20 @@ red), the same measured from the instant the rider began its stop, effort J, tor
 forward / backward peaks, the largest interaction moment, and the idealised rider's
 (``braking="ideal"``: no reaction time, full backward range at the full lean rate) time,
 distance and crossings. Prints a markdown table (benchmarks/RESULTS.md, human riders).
+
+``--scan`` instead rides HACS-3 (and HICS-2 / HACS-2 for the lane estimate) with the braking
+parameters of the run-up and of the lane estimate moved off their calibrated values (the
+scans behind rider_models/README.md, "What is reproduced and what is not"), one line each.
 """
 
 from __future__ import annotations
 
+import argparse
+import itertools
 import math
 import statistics
 
+from pure_courses.body import parse_profile
 from pure_courses.cohort import load_cohort
 from pure_courses.paths import courses_dir
 from pure_courses.runner import build_simulation, resolve_course
@@ -77,8 +84,47 @@ def _mean(rows, key):
     return statistics.mean(vals) if vals else math.nan
 
 
+def _with(profile, **human):
+    d = profile.to_dict()
+    d["human"] = {**d.get("human", {}), **human}
+    return parse_profile(d)
+
+
+def _scan(pilots) -> None:
+    """One line per setting: cues, crossings and HACS-3 times/distances of both pilots."""
+    runup = itertools.product((0.4, 0.6, 0.8), (0.8, 0.9, 0.95), (0.0, 0.5, 0.8))
+    settings = [{"accel_mps2": a, "accel_ease_at": e, "accel_ease_hold": h} for a, e, h in runup]
+    settings += [{"lane_margin_m": m} for m in (0.35, 0.45, 0.55, 0.6)]
+    settings += [{"device_lag_s": g} for g in (0.9, 1.0, 1.1, 1.2)]
+    for setting in settings:
+        rows = {}
+        for who, profile in pilots.items():
+            p = _with(profile, **setting)
+            schemes = ("hacs3", "hics2", "hacs2") if "accel_mps2" not in setting else ("hacs3",)
+            for scheme in schemes:
+                rows[who, scheme] = [_run(p, scheme, s) for s in SEEDS]
+        ab, mw = rows["pilot-ab", "hacs3"], rows["pilot-mwcu", "hacs3"]
+        light = {w: sum(r["cue"] == "light" for r in rows[w, "hacs3"]) for w in pilots}
+        crossed = {f"{w}/{s}": sum(r["crossed"] for r in rs) for (w, s), rs in rows.items()}
+        print(
+            setting,
+            f"on red ab {light['pilot-ab']}/3 mw {light['pilot-mwcu']}/3;",
+            f"HACS-3 ab {_mean(ab, 'time'):.2f} s {_mean(ab, 'dist'):.2f} m,",
+            f"mw {_mean(mw, 'time'):.2f} s {_mean(mw, 'dist'):.2f} m;",
+            "crossed",
+            {k: v for k, v in crossed.items() if v} or "none",
+            flush=True,
+        )
+
+
 def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scan", action="store_true", help="the parameter scans instead")
+    args = ap.parse_args()
     cohort = load_cohort(courses_dir().parent / "cohorts" / "experienced.yaml")
+    if args.scan:
+        _scan({ind.id: ind.profile() for ind in cohort.individuals})
+        return
     print(
         "| pilot | scheme | cue | crossed | time s | distance m | from own start s / m | J "
         "| ROM deg (fwd / back) | moment N m | ideal: s / m, crossed |"
