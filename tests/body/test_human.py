@@ -67,7 +67,7 @@ def test_able_bodied_pilot_brakes_on_the_light_on_hacs3(pilots):
     strict=True,
     reason="not reproduced: at the calibrated run-up the wheelchair pilot's lane check comes "
     "before red; a run-up brisk enough for red makes it slower and longer than the able-bodied "
-    "pilot, against the published order (README; the two tests below)",
+    "pilot, against the published order (README; the tests below)",
 )
 def test_wheelchair_pilot_brakes_on_the_light_on_hacs3(pilots):
     for seed in SEEDS:
