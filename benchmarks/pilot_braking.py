@@ -9,7 +9,8 @@ their profile sensitivities. Per pilot and scheme: what began the stop ("light" 
 red), the same measured from the instant the rider began its stop, effort J, torso ROM with its
 forward / backward peaks, the largest interaction moment, and the idealised rider's
 (``braking="ideal"``: no reaction time, full backward range at the full lean rate) time,
-distance and crossings. Prints a markdown table (benchmarks/RESULTS.md, human riders).
+distance and crossings; "lag": the device lag that would make the rider's stopping estimate
+(``BrakingRider.stop_distance``, margin aside) equal the stop it made. Prints a markdown table (benchmarks/RESULTS.md, human riders).
 
 ``--scan`` instead rides HACS-3 (and HICS-2 / HACS-2 for the lane estimate) with the braking
 parameters of the run-up and of the lane estimate moved off their calibrated values (the
@@ -38,7 +39,7 @@ class _Track:
 
     def __init__(self, sim):
         self.sim = sim
-        self.start = None  # (t, y) when the human model left green/react
+        self.start = None  # (t, y, speed) when the human model left green/react
         self.end = (0.0, 0.0)
 
     def on_start(self, sim) -> None:
@@ -47,7 +48,7 @@ class _Track:
     def on_frame(self, f) -> None:
         human = self.sim.policy.human
         if self.start is None and human is not None and human.t_brake is not None:
-            self.start = (f.t, f.y)
+            self.start = (f.t, f.y, f.speed)
         self.end = (f.t, f.y)
 
 
@@ -74,8 +75,12 @@ def _run(profile, scheme, seed, options=None):
     human = sim.policy.human
     if human is not None:
         row["cue"] = human.cue
-        (t0, y0), (t1, y1) = track.start, track.end
+        (t0, y0, v0), (t1, y1) = track.start, track.end
         row["own_time"], row["own_dist"] = t1 - t0, y1 - y0
+        # The device lag that would make the rider's stopping estimate d(v) (margin aside)
+        # equal this stop: what a rider who learnt the scheme's stop would count on.
+        decel = human.params.lane_decel_mps2
+        row["lag"] = (y1 - y0 - v0**2 / (2.0 * decel)) / v0 - human.delay
     return row
 
 
@@ -127,9 +132,9 @@ def main() -> None:
         return
     print(
         "| pilot | scheme | cue | crossed | time s | distance m | from own start s / m | J "
-        "| ROM deg (fwd / back) | moment N m | ideal: s / m, crossed |"
+        "| ROM deg (fwd / back) | moment N m | lag s | ideal: s / m, crossed |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for ind in cohort.individuals:
         profile = ind.profile()
         for scheme in SCHEMES:
@@ -143,7 +148,7 @@ def main() -> None:
                 f"| {_mean(rows, 'own_time'):.2f} / {_mean(rows, 'own_dist'):.2f} "
                 f"| {_mean(rows, 'J'):.2f} "
                 f"| {_mean(rows, 'rom'):.1f} ({_mean(rows, 'fwd'):.1f} / {_mean(rows, 'back'):.1f}) "
-                f"| {_mean(rows, 'moment'):.1f} "
+                f"| {_mean(rows, 'moment'):.1f} | {_mean(rows, 'lag'):.2f} "
                 f"| {_mean(ideal, 'time'):.2f} / {_mean(ideal, 'dist'):.2f}, "
                 f"{sum(r['crossed'] for r in ideal)}/3 |"
             )
