@@ -1,7 +1,7 @@
 """The experienced pilots on the braking test with all five schemes: what the human braking model
 gives, and what the idealised rider (the body's limit) gives, for the published pilot facts.
 
-    .venv/bin/python benchmarks/pilot_braking.py [--scan]
+    .venv/bin/python benchmarks/pilot_braking.py [--scan | --learn | --run-up]
 
 Seeds 0-2 (the seeds of tests/body/test_human.py), the pilots of cohorts/experienced.yaml at
 their profile sensitivities. Per pilot and scheme: what began the stop ("light" = red seen,
@@ -15,6 +15,11 @@ distance and crossings; "lag": the device lag that would make the rider's stoppi
 ``--scan`` instead rides HACS-3 (and HICS-2 / HACS-2 for the lane estimate) with the braking
 parameters of the run-up and of the lane estimate moved off their calibrated values (the
 scans behind rider_models/README.md, "What is reproduced and what is not"), one line each.
+``--learn`` gives each pilot a per-scheme ``device_lag_s`` learnt from trial to trial (the next
+set of three trials counts on the mean "lag" the last set showed, from 0.8 s, until it settles
+within 0.02 s or six sets). ``--run-up`` holds the idealised rider at full forward lean until red
+(no lane check) and stops at the body's limit from red: where the light turns red at the
+earliest, and where such a stop ends (the lane ends 4.07 m from the start).
 """
 
 from __future__ import annotations
@@ -122,13 +127,64 @@ def _scan(pilots) -> None:
         )
 
 
+def _learn(pilots) -> None:
+    """Per pilot and scheme: the learnt lags in turn and how the last set of trials went."""
+    for who, profile in pilots.items():
+        for scheme in SCHEMES:
+            lag, seen = 0.8, []
+            for _ in range(6):
+                rows = [_run(_with(profile, device_lag_s=lag), scheme, s) for s in SEEDS]
+                seen.append(lag)
+                new = min(3.0, max(0.0, _mean(rows, "lag")))
+                if abs(new - lag) < 0.02:
+                    break
+                lag = new
+            done = sum(r["time"] is not None for r in rows)
+            print(
+                f"{who} {scheme}: lag {' -> '.join(f'{x:.2f}' for x in seen)} s;",
+                f"completed {done}/3, crossed {sum(r['crossed'] for r in rows)}/3,",
+                f"{_mean(rows, 'time'):.2f} s {_mean(rows, 'dist'):.2f} m",
+                flush=True,
+            )
+
+
+def _run_up(pilots) -> None:
+    """Per scheme and pilot: where red comes at the earliest and where the stop then ends."""
+    options = {
+        "braking": "ideal",
+        "brake_test_firm_until": 100.0,  # full forward lean until red
+        "abort_decel_mps2": 100.0,  # ... with the lane check out of the way
+        "abort_margin_m": 0.0,
+    }
+    start_y = resolve_course("braking").start.y
+    for scheme in SCHEMES:
+        for who, profile in pilots.items():
+            sim = build_simulation(
+                resolve_course("braking"), profile, scheme, None, 0, "scripted", options
+            )
+            keeper = ScoreKeeper.for_simulation(sim, {})
+            track = _Track(sim)
+            sim.add_observer(keeper)
+            sim.add_observer(track)
+            sim.run()
+            if keeper.red_t is None:
+                print(f"{scheme} {who}: the light never turns red")
+                continue
+            red, end = keeper.red_xy[1] - start_y, track.end[1] - start_y
+            print(f"{scheme} {who}: red {red:.2f} m in, stopped {end:.2f} m in", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--scan", action="store_true", help="the parameter scans instead")
+    mode = ap.add_mutually_exclusive_group()
+    mode.add_argument("--scan", action="store_true", help="the parameter scans instead")
+    mode.add_argument("--learn", action="store_true", help="a per-scheme lag learnt instead")
+    mode.add_argument("--run-up", action="store_true", help="the fastest run-up instead")
     args = ap.parse_args()
     cohort = load_cohort(courses_dir().parent / "cohorts" / "experienced.yaml")
-    if args.scan:
-        _scan({ind.id: ind.profile() for ind in cohort.individuals})
+    pilots = {ind.id: ind.profile() for ind in cohort.individuals}
+    if args.scan or args.learn or args.run_up:
+        (_scan if args.scan else _learn if args.learn else _run_up)(pilots)
         return
     print(
         "| pilot | scheme | cue | crossed | time s | distance m | from own start s / m | J "
