@@ -3,9 +3,8 @@
 Metres in pymunk (``collision_slop`` 1 mm). The device is a dynamic circle of the footprint
 radius, driven at the ballbot dynamics' velocity within pymunk's step, after pymunk has moved it
 and before the contact solver acts (setting ``body.velocity`` before ``step()`` tunnels through
-walls): by default with a force ``m (v_cmd - v) / dt`` that Chipmunk's own velocity update turns
-into exactly ``v_cmd`` (no Python callback per step; through pymunk's C API), else, where that API
-is missing, with a Python ``velocity_func``. Walls are static segments; floor tape,
+walls): with a force ``m (v_cmd - v) / dt`` that Chipmunk's own velocity update turns into
+``v_cmd`` (no Python callback per step). Walls are static segments; floor tape,
 projected obstacles, checkpoints, the goal and indicators are sensors (they are light and paint
 on the floor: no force); projected obstacles are kinematic bodies moved along their paths.
 
@@ -29,23 +28,6 @@ from dataclasses import dataclass
 import pymunk
 
 from pure_courses.course import Course
-
-try:  # pymunk's C API (Chipmunk through cffi): the per-step drive without a Python callback
-    from pymunk._chipmunk import lib as _cp
-
-    _C_DRIVE = all(
-        hasattr(_cp, f)
-        for f in (
-            "cpBodyGetVelocity",
-            "cpBodySetForce",
-            "cpBodyGetPosition",
-            "cpBodySetVelocity",
-            "cpBodySetPosition",
-            "cpSpaceStep",
-        )
-    )
-except ImportError:  # pragma: no cover - a pymunk without its cffi module
-    _cp, _C_DRIVE = None, False
 
 __all__ = ["EDGE_FILTER", "Event", "World"]
 
@@ -104,11 +86,6 @@ class World:
         self._v_cmd = (0.0, 0.0)
         body = pymunk.Body(mass_kg, math.inf)
         self._mass = float(mass_kg)
-        self._c_drive = _C_DRIVE and hasattr(body, "_body") and hasattr(space, "_space")
-        if self._c_drive:
-            self._cbody, self._cspace = body._body, space._space
-        else:
-            body.velocity_func = self._drive
         shape = pymunk.Circle(body, footprint_radius_m)
         shape.collision_type = DEVICE
         shape.filter = _OTHER_SHAPES
@@ -183,9 +160,6 @@ class World:
         self._next_positions = [(0.0, 0.0)] * len(self._projected)
 
     # ------------------------------------------------------------------ pymunk callbacks
-    def _drive(self, body, gravity, damping, dt) -> None:
-        body.velocity = self._v_cmd
-
     def _where(self) -> tuple[float, float]:
         p = self.body.position  # inside a step (callbacks) pymunk has already moved the body
         return p.x, p.y
@@ -303,31 +277,21 @@ class World:
         self._t_next = t1
         self.events = []
         nxt = self._next_positions
-        c_drive = self._c_drive
         for i, (body, ob) in enumerate(self._projected):
             p0 = self.projected_positions[i]
             p1 = nxt[i] = ob.position(t1)
-            v = ((p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt)
-            if c_drive:
-                _cp.cpBodySetVelocity(body._body, v)  # what the Body.velocity setter calls
-            else:
-                body.velocity = v
+            body.velocity = ((p1[0] - p0[0]) / dt, (p1[1] - p0[1]) / dt)
         self._v_cmd = (vx, vy)
         self._jx = self._jy = self._nx = self._ny = 0.0
         self._solved = False
-        if self._c_drive:
-            # Chipmunk's step: positions move with the solved velocities of the last step, then
-            # v += f dt / m (forces reset), then contacts are solved. The force makes that v_cmd.
-            cp, cbody = _cp, self._cbody
-            v = cp.cpBodyGetVelocity(cbody)
-            k = self._mass / dt
-            cp.cpBodySetForce(cbody, ((vx - v.x) * k, (vy - v.y) * k))
-            cp.cpSpaceStep(self._cspace, dt)  # pymunk's Space.step adds nothing used here
-            p = cp.cpBodyGetPosition(cbody)
-            self.pos = (p.x, p.y)
-        else:
-            self.space.step(dt)
-            self._read_position()
+        # Chipmunk's step: positions move with the solved velocities of the last step, then
+        # v += f dt / m (forces reset), then contacts are solved. The force makes that v_cmd.
+        body = self.body
+        v = body.velocity
+        k = self._mass / dt
+        body.force = ((vx - v.x) * k, (vy - v.y) * k)
+        self.space.step(dt)
+        self._read_position()
         if self._solved:  # post_solve ran: the device touches a wall this step
             self.force = (self._jx / dt, self._jy / dt)
             norm = math.hypot(self._nx, self._ny) or 1.0
@@ -341,10 +305,7 @@ class World:
         # Keep projected obstacles exactly on their paths (no drift from integrating velocity).
         if nxt:
             for i, (body, _) in enumerate(self._projected):
-                if c_drive:
-                    _cp.cpBodySetPosition(body._body, nxt[i])  # the Body.position setter's call
-                else:
-                    body.position = nxt[i]
+                body.position = nxt[i]
             self.projected_positions = tuple(nxt)
         return self.events
 

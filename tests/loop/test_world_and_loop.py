@@ -84,17 +84,10 @@ def test_the_device_moves_at_the_commanded_velocity_in_the_open():
     assert world.pos == pytest.approx((x0 + 2 * 0.7 * 0.005, y0 - 2 * 0.3 * 0.005), abs=1e-12)
 
 
-@pytest.mark.parametrize("c_drive", [True, False], ids=["c-force-drive", "python-velocity-func"])
 @pytest.mark.slow
-def test_wall_stops_the_ball_without_drift_and_the_device_stays_upright(c_drive, monkeypatch):
-    import pure_courses.world as world_module
-
-    if c_drive and not world_module._C_DRIVE:
-        pytest.skip("this pymunk has no C API for the force drive")
-    monkeypatch.setattr(world_module, "_C_DRIVE", c_drive)
+def test_wall_stops_the_ball_without_drift_and_the_device_stays_upright():
     course = box_course(walls=[[[0, 0], [10, 0], [10, 4], [0, 4], [0, 0]], [[5, 0.5], [5, 3.5]]])
     sim, result, frames = ride(course, lean_forward(8.0), max_time=12.0)
-    assert sim.world._c_drive is c_drive
     x = np.array([f.x for f in frames])
     speed_f = np.array([f.plane_f[3] for f in frames]) * sim.loop.r
     contact = np.array([f.in_contact for f in frames])
