@@ -10,11 +10,9 @@ the same words for the same fault in every file kind.
 from __future__ import annotations
 
 import difflib
-import math
 import types
 import typing
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar, Literal, TypeVar
 
 import annotated_types as at
@@ -65,20 +63,6 @@ def describe_value(value: Any) -> str:
 def fault(message: str, at: str = "") -> PydanticCustomError:
     """An error for a validator to raise: ``message`` at ``at`` below the value's key path."""
     return PydanticCustomError("pure_courses", "{message}", {"message": message, "at": at})
-
-
-@dataclass(frozen=True)
-class Unit:
-    """Annotation marker: the unit of a number (``m``, ``s``, ``deg``; ``""`` for none)."""
-
-    unit: str
-
-
-@dataclass(frozen=True)
-class What:
-    """Annotation marker: what the items of a list are, for ``expected a list of ...``."""
-
-    what: str
 
 
 def number(
@@ -369,8 +353,3 @@ def validate(model: type[M], doc: Document, prefix: str = "") -> M:
         raise to_config_error(model, error, doc, prefix) from None
     except RecursionError:
         raise ConfigError(doc.source, "", "nested too deeply") from None
-
-
-def finite(x: float) -> bool:
-    """Whether ``x`` is a finite number (for validators that compute)."""
-    return math.isfinite(x)

@@ -149,10 +149,10 @@ def check_file(path: str | Path, kind: str | None = None) -> Checked:
     try:
         if kind is None:
             if str(path).endswith(".gz") or str(path).endswith(".json"):
-                from pure_courses.recording.file import _read_document
+                from pure_courses.recording.file import read_recording_document
 
                 try:
-                    doc = _read_document(path)
+                    doc = read_recording_document(path)
                 except ConfigError:
                     doc = read_document(path, "a file")
             else:

@@ -10,8 +10,13 @@ from pure_courses.errors import ConfigError
 __all__ = ["read_document", "read_text", "require_content"]
 
 
-def read_text(path: str | os.PathLike[str], what: str, max_bytes: int = MAX_FILE_BYTES) -> str:
-    """Read a UTF-8 text file a user named (at most ``max_bytes``), or one ConfigError line."""
+def read_text(
+    path: str | os.PathLike[str], what: str, max_bytes: int = MAX_FILE_BYTES, gzipped: bool = False
+) -> str:
+    """Read a UTF-8 text file a user named (at most ``max_bytes``), or one ConfigError line.
+
+    ``gzipped``: gzip data (a ``.gz`` recording) is decompressed, up to ``max_bytes`` too.
+    """
     source = str(path)
     try:
         with open(path, "rb") as fh:
@@ -22,6 +27,15 @@ def read_text(path: str | os.PathLike[str], what: str, max_bytes: int = MAX_FILE
         raise ConfigError(source, "", f"is a directory, not {what}") from None
     except OSError as err:
         raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None
+    if gzipped and raw[:2] == b"\x1f\x8b":
+        import gzip
+        import io
+
+        try:
+            with gzip.GzipFile(fileobj=io.BytesIO(raw)) as fh:
+                raw = fh.read(max_bytes + 1)  # a gzip bomb stops here
+        except (OSError, EOFError) as err:
+            raise ConfigError(source, "", f"broken gzip data: {err}") from None
     if len(raw) > max_bytes:
         raise ConfigError(source, "", f"is larger than {max_bytes} bytes; not {what}")
     try:

@@ -7,11 +7,14 @@ honour in bounded time (``control_hz``, ``substeps``...), columns of equal lengt
 from __future__ import annotations
 
 import itertools
-from typing import Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from pure_courses.config.base import Section, bounded, fault, field, items, number, text
+
+if TYPE_CHECKING:
+    from pure_courses.loop.sim import SimConfig
 
 __all__ = ["MAX_TARGETS", "RecordingFile", "SimConfigFile"]
 
@@ -73,6 +76,19 @@ class SimConfigFile(Section):
     )
     pi: PIFile = field("Inner PI loop.", PIFile())
     sensors: SensorsFile = field("Sensors.", SensorsFile())
+
+    def build(self) -> SimConfig:
+        """The :class:`~pure_courses.loop.sim.SimConfig` these settings describe."""
+        from pure_courses.control.balance import PIConfig
+        from pure_courses.control.sensors import SensorConfig, SensorNoise
+        from pure_courses.loop.sim import SimConfig
+
+        s = self.sensors
+        return SimConfig(
+            **self.model_dump(exclude={"pi", "sensors"}),
+            pi=PIConfig(**self.pi.model_dump()),
+            sensors=SensorConfig(s.tes_cutoff_hz, s.tare_s, SensorNoise(**s.noise.model_dump())),
+        )
 
     @model_validator(mode="after")
     def _whole_multiple(self) -> SimConfigFile:

@@ -22,11 +22,8 @@ of deriving it again. A file without ``scheme_changes`` (older recordings) has n
 
 from __future__ import annotations
 
-import dataclasses
 import gzip
-import io
 import json
-import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -45,7 +42,6 @@ __all__ = [
     "RECORDING_FORMAT",
     "RECORDING_FORMAT_VERSION",
     "Recording",
-    "config_from_dict",
     "load_recording",
     "save_recording",
 ]
@@ -76,7 +72,7 @@ class Recording:
         The scheme's sensitivities and ``nu_z`` as they were at the start.
     seed : int
     sim_config : dict
-        :class:`~pure_courses.loop.sim.SimConfig` as a mapping (:func:`config_from_dict`).
+        :class:`~pure_courses.loop.sim.SimConfig` as a mapping (:class:`~pure_courses.config.record.SimConfigFile`).
     rider_every : int
         Control steps per rider decision.
     package_version : str
@@ -139,9 +135,11 @@ class Recording:
 
     def config(self) -> SimConfig:
         """The recorded :class:`~pure_courses.loop.sim.SimConfig`."""
-        from pure_courses.loop.sim import SimConfig
+        from pure_courses.config.base import validate
+        from pure_courses.config.record import SimConfigFile
 
-        return config_from_dict(SimConfig, self.sim_config, self.source_path)
+        doc = Document(self.source_path, self.sim_config, {})
+        return validate(SimConfigFile, doc, prefix="sim_config").build()
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON document (see the module docstring)."""
@@ -179,36 +177,6 @@ class Recording:
         }
 
 
-def config_from_dict(cls: type, data: Any, source: str = "<recording>", key: str = "sim_config"):
-    """Rebuild a (nested, frozen) configuration dataclass from :func:`dataclasses.asdict` output.
-
-    Raises
-    ------
-    ConfigError
-        On unknown keys or a value that is not a mapping where a dataclass is expected.
-    """
-    if key == "sim_config" and getattr(cls, "__name__", "") == "SimConfig":
-        from pure_courses.config.base import validate
-        from pure_courses.config.record import SimConfigFile
-
-        validate(SimConfigFile, Document(source, data, {}), prefix=key)
-    if not isinstance(data, dict):
-        raise ConfigError(source, key, f"expected a mapping for {cls.__name__}")
-    hints = typing.get_type_hints(cls)
-    names = {f.name for f in dataclasses.fields(cls)}
-    values: dict[str, Any] = {}
-    for name, value in data.items():
-        if name not in names:
-            raise ConfigError(
-                source, f"{key}.{name}", f"unknown key; valid: {', '.join(sorted(names))}"
-            )
-        kind = hints.get(name)
-        if dataclasses.is_dataclass(kind):
-            value = config_from_dict(kind, value, source, f"{key}.{name}")
-        values[name] = value
-    return cls(**values)
-
-
 def save_recording(recording: Recording, path: str | Path) -> None:
     """Write ``recording`` as JSON to ``path`` (gzip when it ends in ``.gz``)."""
     path = Path(path)
@@ -220,37 +188,18 @@ def save_recording(recording: Recording, path: str | Path) -> None:
         path.write_text(text, encoding="utf-8")
 
 
-def _read_document(path: Path) -> Document:
+def read_recording_document(path: str | Path) -> Document:
+    """The parsed JSON of a recording file (gzip data decompressed), or one ConfigError line."""
+    from pure_courses.config.kinds import read_text
     from pure_courses.config.reader import parse_json
 
-    source = str(path)
+    text = read_text(path, "a recording", MAX_RECORDING_BYTES, gzipped=True)
     try:
-        with open(path, "rb") as fh:
-            raw = fh.read(MAX_RECORDING_BYTES + 1)
-    except FileNotFoundError:
-        raise ConfigError(source, "", "no such file") from None
-    except IsADirectoryError:
-        raise ConfigError(source, "", "is a directory, not a recording") from None
-    except OSError as err:
-        raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None
-    if raw[:2] == b"\x1f\x8b":
-        try:
-            with gzip.GzipFile(fileobj=io.BytesIO(raw)) as fh:
-                raw = fh.read(MAX_RECORDING_BYTES + 1)  # a gzip bomb stops here
-        except (OSError, EOFError) as err:
-            raise ConfigError(source, "", f"broken gzip data: {err}") from None
-    if len(raw) > MAX_RECORDING_BYTES:
-        raise ConfigError(source, "", f"is larger than {MAX_RECORDING_BYTES} bytes")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(source, "", "not a pure-courses recording (not UTF-8 JSON)") from None
-    try:
-        return parse_json(text, source, max_chars=MAX_RECORDING_BYTES)
+        return parse_json(text, str(path), max_chars=MAX_RECORDING_BYTES)
     except ConfigError as err:
         if err.key:
             raise
-        raise ConfigError(source, "", f"not a pure-courses recording: {err.message}") from None
+        raise ConfigError(str(path), "", f"not a pure-courses recording: {err.message}") from None
 
 
 def load_recording(path: str | Path) -> Recording:
@@ -267,7 +216,7 @@ def load_recording(path: str | Path) -> Recording:
     from pure_courses.config.record import RecordingFile
 
     path = Path(path)
-    doc = _read_document(path)
+    doc = read_recording_document(path)
     if not isinstance(doc.data, dict):
         raise ConfigError(str(path), "", "not a pure-courses recording (expected an object)")
     if doc.data.get("format") != RECORDING_FORMAT:

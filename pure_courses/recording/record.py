@@ -30,7 +30,6 @@ from pure_courses.recording.file import (
     RECORDING_FORMAT,
     RECORDING_FORMAT_VERSION,
     Recording,
-    config_from_dict,
     load_recording,
     save_recording,
 )
@@ -43,7 +42,6 @@ __all__ = [
     "RECORDING_FORMAT_VERSION",
     "Recorder",
     "Recording",
-    "config_from_dict",
     "load_recording",
     "replay_score_keeper",
     "save_recording",
