@@ -77,10 +77,10 @@ def load_policy_spec(text: str) -> tuple[str, dict[str, Any]]:
     an unknown option, a timeline without points or a NaN lean is one ConfigError line.
     Lists in the options become tuples (so a run spec stays hashable).
     """
-    from pure_courses.config.policy import policy_options
-
     if text in _NO_REQUIRED_OPTIONS:
         return text, {}  # nothing to check: spares building the policy models in every run
+    from pure_courses.config.policy import policy_options
+
     if not text.endswith((".yaml", ".yml", ".json")):
         try:
             name, options = policy_options({"name": text}, "--policy")

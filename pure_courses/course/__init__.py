@@ -36,13 +36,11 @@ __all__ = [
     "ScoringOptions",
     "StartPose",
     "StaticObstacle",
-    "ValidationResult",
     "course_from_mapping",
     "course_json_schema",
     "list_courses",
     "load_course",
     "parse_course",
-    "validate_paths",
 ]
 
 # The validating functions live with the models (pure_courses.config), which import the
@@ -52,9 +50,7 @@ _LAZY = {
     "course_from_mapping": "pure_courses.config.course",
     "parse_course": "pure_courses.config.course",
     "course_json_schema": "pure_courses.config.schemas",
-    "ValidationResult": "pure_courses.course.catalog",
     "list_courses": "pure_courses.course.catalog",
-    "validate_paths": "pure_courses.course.catalog",
 }
 
 

@@ -10,6 +10,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from pure_courses.config.check import check_paths
 from pure_courses.course import (
     Course,
     Penalties,
@@ -17,7 +18,6 @@ from pure_courses.course import (
     list_courses,
     load_course,
     parse_course,
-    validate_paths,
 )
 from pure_courses.course.geometry import CIRCLE_OUTLINE_SIDES
 from pure_courses.errors import ConfigError, PureCoursesError
@@ -243,22 +243,22 @@ def test_load_course_file_errors(tmp_path: Path) -> None:
     assert issubclass(ConfigError, PureCoursesError)
 
 
-def test_list_courses_and_validate_paths(tmp_path: Path) -> None:
+def test_list_courses_and_check_paths(tmp_path: Path) -> None:
     good = tmp_path / "a.yaml"
     good.write_text(SPEC_EXAMPLE, encoding="utf-8")
     (tmp_path / "b.yml").write_text("name: [\n", encoding="utf-8")
     (tmp_path / "notes.txt").write_text("not a course", encoding="utf-8")
     assert [p.name for p in list_courses(tmp_path)] == ["a.yaml", "b.yml"]
-    results = validate_paths([tmp_path, tmp_path / "missing.yaml"])
+    results = check_paths([tmp_path, tmp_path / "missing.yaml"], kind="course")
     assert [(r.path.name, r.ok) for r in results] == [
         ("a.yaml", True),
         ("b.yml", False),
         ("missing.yaml", False),
     ]
-    assert results[0].course is not None and results[0].course.name == "turn-left-0.6"
+    assert results[0].name == "turn-left-0.6"
     empty = tmp_path / "empty_dir"
     empty.mkdir()
-    (result,) = validate_paths([empty])
-    assert not result.ok and "no course files" in str(result.error)
+    (result,) = check_paths([empty], kind="course")
+    assert not result.ok and "no YAML or JSON files" in str(result.error)
     with pytest.raises(ConfigError, match="no such directory"):
         list_courses(tmp_path / "nowhere")
