@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 from pydantic import Field, field_validator, model_validator
 
 from pure_courses.config.base import Section, bounded, fault, field, items, number, text
+from pure_courses.recording.file import RECORDING_FORMAT, RECORDING_FORMAT_VERSION
 
 if TYPE_CHECKING:
     from pure_courses.loop.sim import SimConfig
@@ -23,8 +24,6 @@ _STEP = bounded("", 0, 10**12, int)
 _LEAN = bounded("rad", -10.0, 10.0)
 _SENS = bounded("", 0.0, 1.0)
 _INTEGRAL = bounded("s", -1e12, 1e12)
-RECORDING_FORMAT = "pure-courses-recording"
-RECORDING_FORMAT_VERSION = 1
 
 
 class PIFile(Section):
@@ -184,12 +183,16 @@ class RecordingFile(Section):
         max_items=100_000,
     )
 
-    @field_validator("format", mode="before")
+    @model_validator(mode="before")
     @classmethod
-    def _format(cls, value: Any) -> Any:
-        if value != RECORDING_FORMAT:
-            raise fault(f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})")
-        return value
+    def _a_recording(cls, data: Any) -> Any:
+        """Another file is told so before its keys are looked at (runs before Section's)."""
+        if not isinstance(data, dict):
+            raise fault("not a pure-courses recording (expected an object)")
+        if data.get("format") != RECORDING_FORMAT:
+            message = f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})"
+            raise fault(message, "format")
+        return data
 
     @field_validator("format_version", mode="before")
     @classmethod

@@ -216,16 +216,7 @@ def load_recording(path: str | Path) -> Recording:
     from pure_courses.config.record import RecordingFile
 
     path = Path(path)
-    doc = read_recording_document(path)
-    if not isinstance(doc.data, dict):
-        raise ConfigError(str(path), "", "not a pure-courses recording (expected an object)")
-    if doc.data.get("format") != RECORDING_FORMAT:
-        raise ConfigError(
-            str(path),
-            "format",
-            f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})",
-        )
-    rec = validate(RecordingFile, doc)
+    rec = validate(RecordingFile, read_recording_document(path))
     t = rec.targets
     return Recording(
         steps=t.step,
