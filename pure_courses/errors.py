@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "PureCoursesError", "read_text"]
+__all__ = ["ConfigError", "PureCoursesError"]
 
 
 class PureCoursesError(Exception):
@@ -39,23 +39,3 @@ class ConfigError(PureCoursesError):
 def _one_line(text: str) -> str:
     """Escape line breaks (a key in a file may contain one) so the error stays one line."""
     return str(text).replace("\r", "\\r").replace("\n", "\\n")
-
-
-def read_text(path, what: str = "file") -> str:
-    """Read a UTF-8 text file a user named, or raise one :class:`ConfigError` line saying why not.
-
-    ``what`` names the kind of file in the message (``"a course file"``, ``"a key script"``...).
-    """
-    from pathlib import Path
-
-    source = str(path)
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(source, "", "no such file") from None
-    except IsADirectoryError:
-        raise ConfigError(source, "", f"is a directory, not {what}") from None
-    except UnicodeDecodeError:
-        raise ConfigError(source, "", "is not UTF-8 text") from None
-    except OSError as err:
-        raise ConfigError(source, "", f"cannot read: {err.strerror or err}") from None

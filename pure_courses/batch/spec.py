@@ -199,14 +199,14 @@ def load_batch_spec(path: str | Path) -> BatchSpec:
     require_content(doc, "a batch spec needs at least courses")
     spec = validate(BatchFile, doc)
     base = Path(path).parent
+    courses: tuple[str, ...] = ()
     for i, pattern in enumerate(spec.courses):
         try:
-            _expand_courses([_relative_to(base, pattern)], doc.source, where="")
+            courses += _expand_courses([_relative_to(base, pattern)], doc.source, where="")
         except PureCoursesError as err:
             line = doc.line_of(f"courses[{i}]")
             message = str(err).removeprefix(": ") + (f" (line {line})" if line else "")
             raise ConfigError(doc.source, f"courses[{i}]", message) from None
-    courses = _expand_courses([_relative_to(base, p) for p in spec.courses], doc.source)
     pol = spec.policy
     if isinstance(pol, str) and pol.endswith((".yaml", ".yml", ".json")):
         pol = _relative_to(base, pol)

@@ -13,7 +13,7 @@ __all__ = ["KEY_NAMES", "MAX_EVENTS", "KeyEventFile", "KeyScriptFile"]
 # The rider's keys, then practice mode's session keys (c: next hands-free scheme).
 KEY_NAMES = ("w", "up", "s", "down", "a", "left", "d", "right", "q", "e", "c")
 MAX_EVENTS = 100_000
-KeyName = Literal["w", "up", "s", "down", "a", "left", "d", "right", "q", "e", "c"]
+KeyName = Literal[KEY_NAMES]
 
 
 class KeyEventFile(Section):

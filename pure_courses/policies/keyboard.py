@@ -35,9 +35,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from pure_courses.config.kinds import read_document
+from pure_courses.config.kinds import read_document, require_content
 from pure_courses.config.reader import Document
-from pure_courses.errors import ConfigError, PureCoursesError
+from pure_courses.errors import PureCoursesError
 from pure_courses.loop.perception import Perception, Policy
 
 __all__ = [
@@ -121,8 +121,7 @@ def load_key_script(path: str | Path) -> list[KeyEvent]:
         One line naming the file, the entry and the fault (missing file, syntax, content).
     """
     doc = read_document(path, "a key script")
-    if doc.data is None:
-        raise ConfigError(doc.source, "", "the file is empty; expected a list of key events")
+    require_content(doc, "expected a list of key events")
     return _events(doc)
 
 
