@@ -17,6 +17,7 @@ import signal
 import sys
 from collections.abc import Callable, Sequence
 
+from pure_courses.config.schemas import KINDS  # the table only: no pydantic import
 from pure_courses.control.schemes import scheme_names
 from pure_courses.course import list_courses, load_course
 from pure_courses.errors import PureCoursesError
@@ -45,7 +46,7 @@ The course format is documented in courses/README.md. Exit codes: 0 success, 2 a
 
 # --- validate ---------------------------------------------------------------------------------
 
-_KINDS = ("course", "profile", "batch", "keys", "policy", "record", "drivetrain", "cohort")
+_KINDS = tuple(KINDS)  # every file kind the configuration layer declares
 
 
 def _add_validate(sub: argparse._SubParsersAction) -> None:

@@ -152,7 +152,7 @@ class Section(BaseModel):
                 continue  # null means the default
             if name not in data:
                 if info.is_required():
-                    raise fault(f"missing required key: {_lower_doc(info.description)}", at=name)
+                    raise fault(f"missing required key: {lower_doc(info.description)}", at=name)
                 continue
             out[name] = value
         return out
@@ -174,7 +174,8 @@ def unknown_value_message(value: str, valid: tuple[str, ...]) -> str:
     return f"unknown value {value!r}; {hint}valid values: {', '.join(valid)}"
 
 
-def _lower_doc(doc: str | None) -> str:
+def lower_doc(doc: str | None) -> str:
+    """A field's description as part of a sentence (``Goal zone.`` -> ``goal zone``)."""
     doc = (doc or "").rstrip(".")
     return doc[:1].lower() + doc[1:] if doc[1:2].islower() else doc
 

@@ -24,12 +24,14 @@ from typing import Annotated, Any, ClassVar, Literal
 from pydantic import ConfigDict, PlainValidator, PrivateAttr, WithJsonSchema, model_validator
 
 from pure_courses.config.base import (
+    REQUIRED,
     Section,
     describe_value,
     fault,
     field,
     format_number,
     items,
+    lower_doc,
     number,
     text,
 )
@@ -46,6 +48,7 @@ from pure_courses.course.model import (
     ScoringOptions,
     StartPose,
     StaticObstacle,
+    format_point,
 )
 
 __all__ = ["CourseFile", "course_from_mapping", "load_course", "parse_course"]
@@ -55,10 +58,6 @@ MAX_POINTS = 1000  # per polyline
 MAX_SEGMENTS = 20_000  # solid and tape segments of a course together (collision cost)
 MAX_PERIOD_S = 600.0  # a projected obstacle's cycle (the scripted rider samples one period)
 _SAME_POINT_M = 1e-6  # consecutive points closer than a micrometre make a zero-length segment
-
-
-def _fmt_pt(p: tuple[float, float]) -> str:
-    return f"({format_number(p[0])}, {format_number(p[1])})"
 
 
 def _coord(value: Any, at: str) -> float:
@@ -155,8 +154,8 @@ Size = Annotated[
 ]
 
 
-def _length(doc: str, default: Any = ..., *, limit: float = COORD_LIMIT_M) -> Any:
-    return number("m", doc, *(() if default is ... else (default,)), gt=0.0, le=limit)
+def _length(doc: str, default: Any = REQUIRED, *, limit: float) -> Any:
+    return number("m", doc, default, gt=0.0, le=limit)
 
 
 _FRACTION = {"ge": 0.0, "le": 1.0}
@@ -213,7 +212,6 @@ def _variants_schema(schema: dict[str, Any]) -> None:
 class StaticObstacleFile(Section):
     """A fixed obstacle: box (center, size), circle (center, radius) or polygon (points)."""
 
-    VARIANTS: ClassVar[dict[str, tuple[str, ...]]] = _VARIANTS
     model_config = ConfigDict(**Section.model_config, json_schema_extra=_variants_schema)
     shape: Literal["box", "circle", "polygon"] = field("Obstacle shape.")
     center: Point | None = field("Centre [x, y] of a box or circle, m.", None)
@@ -228,16 +226,12 @@ class StaticObstacleFile(Section):
 
     @model_validator(mode="after")
     def _variant(self) -> StaticObstacleFile:
-        needs = self.VARIANTS[self.shape]
-        docs = {k: f.description for k, f in type(self).model_fields.items()}
+        needs = _VARIANTS[self.shape]
         for name in needs:
             if getattr(self, name) is None:
-                doc = (docs[name] or name).rstrip(".")
-                raise fault(
-                    f"missing required key for shape '{self.shape}': {doc[:1].lower()}{doc[1:]}",
-                    name,
-                )
-        others = sorted({k for v in self.VARIANTS.values() for k in v} - set(needs))
+                doc = lower_doc(type(self).model_fields[name].description)
+                raise fault(f"missing required key for shape '{self.shape}': {doc}", name)
+        others = sorted({k for v in _VARIANTS.values() for k in v} - set(needs))
         for name in others:
             if getattr(self, name) is not None:
                 raise fault(
@@ -503,7 +497,7 @@ def _check_arena_and_hallways(course: Course) -> None:
     lo, hi = course.arena.min, course.arena.max
     if not (hi[0] > lo[0] and hi[1] > lo[1]):
         raise fault(
-            f"must exceed arena.min in both x and y; got min {_fmt_pt(lo)}, max {_fmt_pt(hi)}",
+            f"must exceed arena.min in both x and y; got min {format_point(lo)}, max {format_point(hi)}",
             "arena.max",
         )
     for i, hallway in enumerate(course.hallways):
@@ -517,7 +511,7 @@ def _check_arena_and_hallways(course: Course) -> None:
 
 def _check_start(course: Course, solids: tuple[tuple[str, geo.Segment], ...]) -> None:
     r, p = course.footprint_m, course.start.position
-    where = f"the footprint (radius {format_number(r)} m) centred at {_fmt_pt(p)}"
+    where = f"the footprint (radius {format_number(r)} m) centred at {format_point(p)}"
     if not course.arena.contains(p, margin=r):
         raise fault(f"{where} is not inside the arena ({course.arena.describe()})", "start")
     for i, ob in enumerate(course.static_obstacles):
@@ -538,7 +532,7 @@ def _check_start(course: Course, solids: tuple[tuple[str, geo.Segment], ...]) ->
         gap = geo.point_segment_distance(p, seg)
         if gap < r:
             raise fault(
-                f"{where} overlaps {label} (segment {_fmt_pt(seg[0])}-{_fmt_pt(seg[1])}, "
+                f"{where} overlaps {label} (segment {format_point(seg[0])}-{format_point(seg[1])}, "
                 f"{gap:.3g} m away); keep the start at least {format_number(r)} m from walls",
                 "start",
             )
@@ -549,13 +543,13 @@ def _check_route_goal_gates(course: Course, solids: tuple[tuple[str, geo.Segment
     for i, p in enumerate(course.route):
         if not arena.contains(p):
             raise fault(
-                f"point {_fmt_pt(p)} is outside the arena ({arena.describe()})", f"route[{i}]"
+                f"point {format_point(p)} is outside the arena ({arena.describe()})", f"route[{i}]"
             )
     for i, seg in enumerate(geo.polyline_segments(course.route)):
         for label, wall in solids:
             if geo.segments_intersect(seg, wall):
                 raise fault(
-                    f"the route from {_fmt_pt(seg[0])} to {_fmt_pt(seg[1])} crosses {label}; "
+                    f"the route from {format_point(seg[0])} to {format_point(seg[1])} crosses {label}; "
                     "a route must run through free space",
                     f"route[{i}]",
                 )
@@ -563,17 +557,19 @@ def _check_route_goal_gates(course: Course, solids: tuple[tuple[str, geo.Segment
     if not arena.contains(goal.center, margin=goal.radius):
         raise fault(
             f"the goal zone (radius {format_number(goal.radius)} m) centred at "
-            f"{_fmt_pt(goal.center)} is not inside the arena ({arena.describe()})",
+            f"{format_point(goal.center)} is not inside the arena ({arena.describe()})",
             "goal.center",
         )
     for i, ob in enumerate(course.static_obstacles):
         if ob.edges == "wall" and ob.contains(goal.center):
-            raise fault(f"{_fmt_pt(goal.center)} is inside static_obstacles[{i}]", "goal.center")
+            raise fault(
+                f"{format_point(goal.center)} is inside static_obstacles[{i}]", "goal.center"
+            )
     for i, gate in enumerate(course.checkpoints):
         for j, p in enumerate(gate):
             if not arena.contains(p):
                 raise fault(
-                    f"point {_fmt_pt(p)} is outside the arena ({arena.describe()})",
+                    f"point {format_point(p)} is outside the arena ({arena.describe()})",
                     index_key(f"checkpoints[{i}]", j),
                 )
 

@@ -4,15 +4,15 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
-from pure_courses.config.base import Section, bounded, field, number
+from pure_courses.config.base import REQUIRED, Section, bounded, field, number
 
 __all__ = ["DrivetrainFile"]
 
 _AZ = bounded("deg", -360.0, 360.0)
 
 
-def _n(unit: str, doc: str, lo: float, hi: float, default: Any = ...) -> Any:
-    return number(unit, doc, *(() if default is ... else (default,)), ge=lo, le=hi)
+def _n(unit: str, doc: str, lo: float, hi: float, default: Any = REQUIRED) -> Any:
+    return number(unit, doc, default, ge=lo, le=hi)
 
 
 class DrivetrainFile(Section):

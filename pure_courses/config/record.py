@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, Any, ClassVar, Literal
 from pydantic import Field, field_validator, model_validator
 
 from pure_courses.config.base import Section, bounded, fault, field, items, number, text
-from pure_courses.recording.file import RECORDING_FORMAT, RECORDING_FORMAT_VERSION
 
 if TYPE_CHECKING:
     from pure_courses.loop.sim import SimConfig
@@ -24,6 +23,15 @@ _STEP = bounded("", 0, 10**12, int)
 _LEAN = bounded("rad", -10.0, 10.0)
 _SENS = bounded("", 0.0, 1.0)
 _INTEGRAL = bounded("s", -1e12, 1e12)
+RECORDING_FORMAT = "pure-courses-recording"  # as recording/file.py writes (it imports no pydantic)
+RECORDING_FORMAT_VERSION = 1
+
+
+def _check_scheme(name: str, at: str = "") -> None:
+    from pure_courses.control.schemes import SCHEMES
+
+    if name.lower() not in SCHEMES:
+        raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", at)
 
 
 class PIFile(Section):
@@ -206,20 +214,14 @@ class RecordingFile(Section):
     @field_validator("scheme", mode="after")
     @classmethod
     def _known_scheme(cls, value: str) -> str:
-        from pure_courses.control.schemes import SCHEMES
-
-        if value.lower() not in SCHEMES:
-            raise fault(f"unknown scheme {value!r}; valid: {', '.join(SCHEMES)}")
+        _check_scheme(value)
         return value
 
     @field_validator("scheme_changes", mode="after")
     @classmethod
     def _known_schemes(cls, value: tuple[tuple[Any, ...], ...]) -> tuple[tuple[Any, ...], ...]:
-        from pure_courses.control.schemes import SCHEMES
-
         for i, (step, name, _) in enumerate(value):
-            if name.lower() not in SCHEMES:
-                raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", f"[{i}][1]")
+            _check_scheme(name, f"[{i}][1]")
             if i and step <= value[i - 1][0]:  # replayed in order: one switch per step
                 raise fault("steps must increase from one switch to the next", f"[{i}][0]")
         return value

@@ -38,7 +38,8 @@ def _pts(points: Polyline) -> list[list[float]]:
     return [_pt(p) for p in points]
 
 
-def _fmt_pt(p: Point) -> str:
+def format_point(p: Point) -> str:
+    """``(x, y)`` with short numbers, for messages."""
     return f"({format_number(p[0])}, {format_number(p[1])})"
 
 
