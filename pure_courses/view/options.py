@@ -63,6 +63,8 @@ def add_video_options(p: argparse.ArgumentParser, fps: bool = True, show: bool =
 def attach_watchers(sim: Any, args: argparse.Namespace, card: Any = None) -> list[Any]:
     """Add the observers ``--video`` and ``--show`` ask for (after the score keeper, so
     ``card()`` is ready at the end); returns them. Call before the run starts."""
+    if not (getattr(args, "video", None) or getattr(args, "show", False)):
+        return []  # no view: a plain run does not import pygame and the renderer (~0.1 s)
     from pure_courses.view.practice import display_available
     from pure_courses.view.show import ShowObserver
     from pure_courses.view.video import VideoObserver, check_video_path
