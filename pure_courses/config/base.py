@@ -206,10 +206,7 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
         info = model.model_fields["root"]
         tp = info.annotation
     for part in loc:
-        if typing.get_origin(tp) is typing.Annotated and any(
-            isinstance(a, FieldInfo) for a in typing.get_args(tp)[1:]
-        ):
-            info = FieldInfo.from_annotation(tp)
+        info = _item_field(tp) or info
         tp = _unwrap(tp)
         if isinstance(tp, type) and issubclass(tp, BaseModel) and isinstance(part, str):
             info = tp.model_fields.get(part)
@@ -227,11 +224,16 @@ def _field_at(model: type[BaseModel], loc: tuple[Any, ...]) -> tuple[FieldInfo |
             tp = args[1]
         else:
             return info, tp
+    return _item_field(tp) or info, _unwrap(tp)
+
+
+def _item_field(tp: Any) -> FieldInfo | None:
+    """The constraints of a list item type declared ``Annotated[float, Field(...)]``."""
     if typing.get_origin(tp) is typing.Annotated and any(
         isinstance(a, FieldInfo) for a in typing.get_args(tp)[1:]
     ):
-        info = FieldInfo.from_annotation(tp)
-    return info, _unwrap(tp)
+        return FieldInfo.from_annotation(tp)
+    return None
 
 
 def _shown(x: float) -> str:
@@ -240,7 +242,6 @@ def _shown(x: float) -> str:
 
 def _bounds(info: FieldInfo) -> str:
     lo = hi = ""
-    unit = ""
     for m in info.metadata:
         if isinstance(m, at.Gt):
             lo = f"> {_shown(m.gt)}"
@@ -250,18 +251,17 @@ def _bounds(info: FieldInfo) -> str:
             hi = f"< {_shown(m.lt)}"
         elif isinstance(m, at.Le):
             hi = f"<= {_shown(m.le)}"
-    extra = info.json_schema_extra
-    if isinstance(extra, dict):
-        unit = str(extra.get("unit", ""))
+    unit = _extra(info, "unit")
     u = f" {unit}" if unit else ""
     if lo.startswith(">=") and hi.startswith("<="):
         return f"between {lo[3:]} and {hi[3:]}{u}"
     return " and ".join(b for b in (lo, hi) if b) + u
 
 
-def _unit(info: FieldInfo | None) -> str:
+def _extra(info: FieldInfo | None, key: str) -> str:
+    """A field's own JSON Schema entry ``key`` (``unit``, ``x-items``), or ``""``."""
     extra = info.json_schema_extra if info is not None else None
-    return str(extra.get("unit", "")) if isinstance(extra, dict) else ""
+    return str(extra.get(key, "")) if isinstance(extra, dict) else ""
 
 
 def _expected(info: FieldInfo | None, tp: Any) -> str:
@@ -275,7 +275,7 @@ def _expected(info: FieldInfo | None, tp: Any) -> str:
         bounds = _bounds(info) if info is not None else ""
         return f"a whole number ({bounds})" if bounds else "a whole number"
     if tp is float:
-        unit = _unit(info)
+        unit = _extra(info, "unit")
         bounds = _bounds(info) if info is not None else ""
         inner = ", ".join(p for p in (unit, bounds.removesuffix(f" {unit}")) if p)
         return f"a number ({inner})" if inner else "a number"
@@ -283,9 +283,7 @@ def _expected(info: FieldInfo | None, tp: Any) -> str:
         nonempty = info is not None and any(isinstance(m, at.MinLen) for m in info.metadata)
         return "a non-empty string" if nonempty else "a string"
     if typing.get_origin(tp) in (tuple, list):
-        extra = info.json_schema_extra if info is not None else None
-        what = extra.get("x-items") if isinstance(extra, dict) else None
-        return f"a list of {what or 'items'}"
+        return f"a list of {_extra(info, 'x-items') or 'items'}"
     if typing.get_origin(tp) is dict:
         return "a mapping"
     return "a valid value"

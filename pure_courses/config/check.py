@@ -8,7 +8,6 @@ from pathlib import Path
 from typing import Any
 
 from pure_courses.config.kinds import read_document
-from pure_courses.config.reader import Document
 from pure_courses.config.schemas import KINDS
 from pure_courses.errors import ConfigError, PureCoursesError
 
@@ -80,7 +79,7 @@ def _kind_from_path(path: Path) -> str | None:
     return None
 
 
-def _check(path: Path, kind: str, doc: Document | None) -> str:
+def _check(path: Path, kind: str) -> str:
     """Load the file as ``kind`` with the loader a run uses; return a name for it."""
     if kind == "course":
         from pure_courses.config.course import load_course
@@ -166,7 +165,7 @@ def check_file(path: str | Path, kind: str | None = None) -> Checked:
                     "",
                     "cannot tell which kind of file this is; give --kind " + "|".join(KINDS),
                 )
-        return Checked(path, kind, _check(path, kind, None), None)
+        return Checked(path, kind, _check(path, kind), None)
     except PureCoursesError as err:
         return Checked(path, kind, None, err)
 
