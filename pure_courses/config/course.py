@@ -34,8 +34,10 @@ from pure_courses.config.base import (
     lower_doc,
     number,
     text,
+    validate,
 )
-from pure_courses.config.reader import Document, index_key
+from pure_courses.config.kinds import read_document, require_content
+from pure_courses.config.reader import Document, index_key, parse_yaml
 from pure_courses.course import geometry as geo
 from pure_courses.course.model import (
     Arena,
@@ -579,9 +581,6 @@ def _check_route_goal_gates(course: Course, solids: tuple[tuple[str, geo.Segment
 
 def course_from_document(doc: Document) -> Course:
     """Validate a parsed course :class:`Document` into a :class:`Course`."""
-    from pure_courses.config.base import validate
-    from pure_courses.config.kinds import require_content
-
     require_content(doc, "a course needs at least name, arena, start, route, goal")
     return replace(validate(CourseFile, doc).course, source_text=doc.text)
 
@@ -596,8 +595,6 @@ def course_from_mapping(data: Any, source: str = "<generated>", text: str = "") 
     """
     lines: dict[str, int] = {}
     if text:
-        from pure_courses.config.reader import parse_yaml
-
         try:
             lines = parse_yaml(text, source).lines
         except Exception:
@@ -618,7 +615,5 @@ def load_course(path: str | Path) -> Course:
         One line naming the file, the key path and the fault (missing file, YAML syntax,
         schema or geometry), with the key's line.
     """
-    from pure_courses.config.kinds import read_document
-
     path = Path(path)
     return replace(course_from_document(read_document(path, "a course file")), source_path=path)
