@@ -6,7 +6,6 @@ profile it rides with.
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import ClassVar, Literal
 
 import yaml
@@ -77,7 +76,7 @@ class IndividualFile(Section):
             human=human,
         )
         text = yaml.safe_dump(d, sort_keys=False)
-        return replace(parse_profile(d, source=f"<cohort {self.id}>"), source_text=text)
+        return parse_profile(d, source=f"<cohort {self.id}>", text=text)
 
 
 class CohortFile(Section):
