@@ -1,8 +1,8 @@
 """Loading a course file (read, parse, validate, build, geometry checks): median per course.
 
 Target (issue #16): under 15 ms. Run: ``python benchmarks/bench_config.py [--repeat N]``.
-Also times a rider profile, a batch spec and a key script, and the process-wide import of the
-layer (pydantic and the models) once, since a command pays it once.
+Also times a rider profile and a key script, the process-wide import of the layer (pydantic and
+the models) once, since a command pays it once, and the CPU of each step of that import.
 """
 
 from __future__ import annotations
@@ -25,6 +25,34 @@ def _median_ms(fn, repeat: int) -> float:
         fn()
         times.append(time.perf_counter() - start)
     return 1000.0 * statistics.median(times)
+
+
+BREAKDOWN = (
+    "import pydantic",
+    "import pydantic's model machinery",
+    "build the course models",
+    "build the profile models",
+    "build the drivetrain model",
+)
+_STEPS = """\
+import time, numpy, scipy.linalg, yaml, pure_courses.model.params, pure_courses.course.model
+import pure_courses.body.human, pure_courses.config.reader
+c = [time.process_time()]
+import pydantic; c.append(time.process_time())
+import pydantic.fields, annotated_types; from pydantic import BaseModel, RootModel
+c.append(time.process_time())
+import pure_courses.config.course; c.append(time.process_time())
+import pure_courses.config.profile; c.append(time.process_time())
+import pure_courses.config.drivetrain; c.append(time.process_time())
+print(" ".join(str(1000 * (b - a)) for a, b in zip(c, c[1:])))
+"""
+
+
+def _breakdown() -> list[float]:
+    """CPU of each step of the layer's import in a new process (what the CLI imports first
+    already imported, as in a run)."""
+    out = subprocess.run([sys.executable, "-c", _STEPS], capture_output=True, text=True)
+    return [float(x) for x in out.stdout.split()]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -50,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     rows.append(
         ("key script practice-keys", _median_ms(lambda: load_key_script(keys), args.repeat))
     )
-    width = max(len(name) for name, _ in rows)
+    labels = [name for name, _ in rows] + ["  CPU: " + name for name in BREAKDOWN]
+    width = max(len(name) for name in labels)
     for name, ms in rows:
         print(f"{name:<{width}}  {ms:7.2f} ms")
     print(f"{'course median (of medians)':<{width}}  {statistics.median(courses):7.2f} ms")
@@ -65,6 +94,10 @@ def main(argv: list[str] | None = None) -> int:
         fresh.append(1000.0 * float(out.stdout.strip()))
     label = "new process: import + first load"
     print(f"{label:<{width}}  {statistics.median(fresh):7.2f} ms  (median of {args.processes})")
+    parts = [_breakdown() for _ in range(args.processes)]
+    for i, name in enumerate(BREAKDOWN):
+        ms = statistics.median(p[i] for p in parts)
+        print(f"{'  CPU: ' + name:<{width}}  {ms:7.2f} ms  (median of {args.processes})")
     return 0 if max(courses) < 15.0 else 1
 
 
