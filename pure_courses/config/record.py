@@ -7,11 +7,14 @@ honour in bounded time (``control_hz``, ``substeps``...), columns of equal lengt
 from __future__ import annotations
 
 import itertools
-from typing import Any, ClassVar, Literal
+from typing import TYPE_CHECKING, Any, ClassVar, Literal
 
 from pydantic import Field, field_validator, model_validator
 
 from pure_courses.config.base import Section, bounded, fault, field, items, number, text
+
+if TYPE_CHECKING:
+    from pure_courses.loop.sim import SimConfig
 
 __all__ = ["MAX_TARGETS", "RecordingFile", "SimConfigFile"]
 
@@ -20,8 +23,15 @@ _STEP = bounded("", 0, 10**12, int)
 _LEAN = bounded("rad", -10.0, 10.0)
 _SENS = bounded("", 0.0, 1.0)
 _INTEGRAL = bounded("s", -1e12, 1e12)
-RECORDING_FORMAT = "pure-courses-recording"
+RECORDING_FORMAT = "pure-courses-recording"  # as recording/file.py writes (it imports no pydantic)
 RECORDING_FORMAT_VERSION = 1
+
+
+def _check_scheme(name: str, at: str = "") -> None:
+    from pure_courses.control.schemes import SCHEMES
+
+    if name.lower() not in SCHEMES:
+        raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", at)
 
 
 class PIFile(Section):
@@ -73,6 +83,19 @@ class SimConfigFile(Section):
     )
     pi: PIFile = field("Inner PI loop.", PIFile())
     sensors: SensorsFile = field("Sensors.", SensorsFile())
+
+    def build(self) -> SimConfig:
+        """The :class:`~pure_courses.loop.sim.SimConfig` these settings describe."""
+        from pure_courses.control.balance import PIConfig
+        from pure_courses.control.sensors import SensorConfig, SensorNoise
+        from pure_courses.loop.sim import SimConfig
+
+        s = self.sensors
+        return SimConfig(
+            **self.model_dump(exclude={"pi", "sensors"}),
+            pi=PIConfig(**self.pi.model_dump()),
+            sensors=SensorConfig(s.tes_cutoff_hz, s.tare_s, SensorNoise(**s.noise.model_dump())),
+        )
 
     @model_validator(mode="after")
     def _whole_multiple(self) -> SimConfigFile:
@@ -168,12 +191,16 @@ class RecordingFile(Section):
         max_items=100_000,
     )
 
-    @field_validator("format", mode="before")
+    @model_validator(mode="before")
     @classmethod
-    def _format(cls, value: Any) -> Any:
-        if value != RECORDING_FORMAT:
-            raise fault(f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})")
-        return value
+    def _a_recording(cls, data: Any) -> Any:
+        """Another file is told so before its keys are looked at (runs before Section's)."""
+        if not isinstance(data, dict):
+            raise fault("not a pure-courses recording (expected an object)")
+        if data.get("format") != RECORDING_FORMAT:
+            message = f"not a pure-courses recording (expected format {RECORDING_FORMAT!r})"
+            raise fault(message, "format")
+        return data
 
     @field_validator("format_version", mode="before")
     @classmethod
@@ -187,20 +214,14 @@ class RecordingFile(Section):
     @field_validator("scheme", mode="after")
     @classmethod
     def _known_scheme(cls, value: str) -> str:
-        from pure_courses.control.schemes import SCHEMES
-
-        if value.lower() not in SCHEMES:
-            raise fault(f"unknown scheme {value!r}; valid: {', '.join(SCHEMES)}")
+        _check_scheme(value)
         return value
 
     @field_validator("scheme_changes", mode="after")
     @classmethod
     def _known_schemes(cls, value: tuple[tuple[Any, ...], ...]) -> tuple[tuple[Any, ...], ...]:
-        from pure_courses.control.schemes import SCHEMES
-
         for i, (step, name, _) in enumerate(value):
-            if name.lower() not in SCHEMES:
-                raise fault(f"unknown scheme {name!r}; valid: {', '.join(SCHEMES)}", f"[{i}][1]")
+            _check_scheme(name, f"[{i}][1]")
             if i and step <= value[i - 1][0]:  # replayed in order: one switch per step
                 raise fault("steps must increase from one switch to the next", f"[{i}][0]")
         return value
