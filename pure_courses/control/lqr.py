@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
-from scipy.linalg import expm, solve_discrete_are
 
 from pure_courses.model import OmniwheelMap, PlanarModel, YawModel, nominal_params
 from pure_courses.model.params import BallbotParams
@@ -41,12 +40,16 @@ def discretize(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.
     block = np.zeros((n + m, n + m))
     block[:n, :n] = a * dt
     block[:n, n:] = b * dt
+    from scipy.linalg import expm  # here: scipy costs every CLI command ~0.3 s at import
+
     e = expm(block)
     return e[:n, :n], e[:n, n:]
 
 
 def dlqr(ad: np.ndarray, bd: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     """Discrete-time LQR gain ``K = (R + B' S B)^-1 B' S A`` for ``u = -K x``."""
+    from scipy.linalg import solve_discrete_are
+
     s = solve_discrete_are(ad, bd, q, r)
     return np.linalg.solve(r + bd.T @ s @ bd, bd.T @ s @ ad)
 
