@@ -16,6 +16,8 @@ there)::
 The map is framed on the course: the camera looks straight down on the centre of the course's
 extent (arena, walls, route, goal) from the height at which that extent, plus a margin, fills the
 map view at the layout's proportions (:func:`map_eye`).
+The trail's rows are segments of the path: the map shows every one from the start of the run up
+to the time cursor (a visible time range on that entity alone).
 
 Each plane tab stacks two plots, one unit each: the tilt θ, lean ζ and lean target [deg] above
 the interaction moment τ_p, hip torque τ_R and drivetrain torque τ [N m] (a click on a legend
@@ -87,10 +89,17 @@ def _map_view(course: Course) -> rrb.Spatial3DView:
         look_target=target,
         eye_up=[0.0, 1.0, 0.0],  # north up on the screen
     )
+    # The trail's segments: every row from the start up to the time cursor (not only the last).
+    trail = rrb.VisibleTimeRanges(
+        timeline=E.TIMELINE,
+        start=rrb.TimeRangeBoundary.infinite(),
+        end=rrb.TimeRangeBoundary.cursor_relative(),
+    )
     return rrb.Spatial3DView(
         origin=f"/{E.MAP}",
         name=f"Map — {course.name}",
         eye_controls=eye,
+        overrides={f"/{E.TRAIL}": trail},
     )
 
 

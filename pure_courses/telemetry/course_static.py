@@ -7,6 +7,7 @@ trail's styles, the series' names and colours).
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -34,7 +35,7 @@ from pure_courses.telemetry.entities import (
     Z_LINES,
 )
 
-__all__ = ["course_lines", "log_course"]
+__all__ = ["course_archetypes", "course_lines", "log_course"]
 
 
 def course_lines(course: Course) -> list[tuple[str, Any, RGB, float]]:
@@ -73,39 +74,40 @@ def log_course(
 ) -> None:
     """Everything static a recording of ``course`` begins with, logged to ``log``. Few
     entities: each is a chunk (the SDK's cost, and the footer's, is per chunk)."""
-    log.log(E.MAP, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    for entity, archetypes in course_archetypes(course, footprint_radius, sens_keys):
+        log.log(entity, *archetypes, static=True)
+
+
+@functools.lru_cache(maxsize=32)
+def course_archetypes(
+    course: Course, footprint_radius: float, sens_keys: tuple[str, ...]
+) -> tuple[tuple[str, tuple[Any, ...]], ...]:
+    """``(entity, archetypes)`` of :func:`log_course`, built (converted to Arrow) once per course
+    in a process: a batch records each course many times."""
+    out: list[tuple[str, tuple[Any, ...]]] = [(E.MAP, (rr.ViewCoordinates.RIGHT_HAND_Z_UP,))]
     lines = course_lines(course)
     start = course.start
     heading = [0.4 * math.cos(start.heading_rad), 0.4 * math.sin(start.heading_rad), 0.0]
-    log.log(
-        E.COURSE,
-        rr.LineStrips3D(
-            [C.xyz(points, Z_LINES) for _, points, _, _ in lines],
-            colors=[color for _, _, color, _ in lines],
-            radii=[radius for _, _, _, radius in lines],
-            labels=[label for label, _, _, _ in lines],
-            show_labels=False,
-        ),
-        rr.Arrows3D(
-            origins=[[start.x, start.y, Z_LINES]],
-            vectors=[heading],
-            colors=[GREY],
-            labels=["start"],
-        ),
-        static=True,
+    strips = rr.LineStrips3D(
+        [C.xyz(points, Z_LINES) for _, points, _, _ in lines],
+        colors=[color for _, _, color, _ in lines],
+        radii=[radius for _, _, _, radius in lines],
+        labels=[label for label, _, _, _ in lines],
+        show_labels=False,
     )
+    arrow = rr.Arrows3D(
+        origins=[[start.x, start.y, Z_LINES]], vectors=[heading], colors=[GREY], labels=["start"]
+    )
+    out.append((E.COURSE, (strips, arrow)))
     for i, ind in enumerate(course.indicators):
-        log.log(
-            E.indicator_entity(i),
-            rr.Ellipsoids3D(
-                centers=[[*ind.center, Z_DISC]],
-                half_sizes=[[ind.radius, ind.radius, 0.002]],
-                fill_mode="Solid",
-                labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
-                show_labels=False,
-            ),
-            static=True,
+        disc = rr.Ellipsoids3D(
+            centers=[[*ind.center, Z_DISC]],
+            half_sizes=[[ind.radius, ind.radius, 0.002]],
+            fill_mode="Solid",
+            labels=[f"indicator {i} (red above {ind.threshold_mps:g} m/s)"],
+            show_labels=False,
         )
+        out.append((E.indicator_entity(i), (disc,)))
     for i, ob in enumerate(course.projected_obstacles):
         if ob.shape == "circle":
             half = [[ob.radius, ob.radius, 0.003]]
@@ -113,25 +115,22 @@ def log_course(
         else:
             half = [[ob.size[0] / 2, ob.size[1] / 2, 0.003]]
             shape = rr.Boxes3D(half_sizes=half, colors=[LILAC_LIGHT], fill_mode="Solid")
-        log.log(E.projected_entity(i), shape, static=True)
+        out.append((E.projected_entity(i), (shape,)))
     r = footprint_radius
     # Static values shadow temporal ones of the same component: only the styles are static
     # (the device's centres, origins and vectors are temporal).
-    log.log(
-        E.DEVICE,
+    device = (
         rr.Ellipsoids3D.from_fields(
             half_sizes=[[r, r, 0.005]], colors=[DEVICE_FILL], fill_mode="Solid"
         ),
         rr.Arrows3D.from_fields(colors=[BLUE], radii=[0.02]),
-        static=True,
     )
-    log.log(
-        E.TRAIL_RECENT,
-        rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]),
-        static=True,
-    )
-    log.log(E.EVENT_MARKS, rr.Points3D.from_fields(radii=[MARK_RADIUS_M]), static=True)
+    out.append((E.DEVICE, device))
+    trail = rr.LineStrips3D.from_fields(colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M])
+    out.append((E.TRAIL, (trail,)))
+    out.append((E.EVENT_MARKS, (rr.Points3D.from_fields(radii=[MARK_RADIUS_M]),)))
     for s in (*C.SERIES, C.MOTORS, C.CLEARANCE):
-        log.log(s.path, rr.SeriesLines(names=list(s.names), colors=list(s.colors)), static=True)
+        out.append((s.path, (rr.SeriesLines(names=list(s.names), colors=list(s.colors)),)))
     if sens_keys:
-        log.log(E.SENSITIVITIES, rr.SeriesLines(names=list(sens_keys)), static=True)
+        out.append((E.SENSITIVITIES, (rr.SeriesLines(names=list(sens_keys)),)))
+    return tuple(out)

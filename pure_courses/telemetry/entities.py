@@ -19,8 +19,10 @@ Over simulated time (timeline ``sim_time``, a duration in seconds):
     ``map/device``
         footprint disc (``Ellipsoids3D``) and heading arrow (``Arrows3D``), every 4th step and
         the last (50 Hz);
-    ``map/device/trail/{k}`` and ``map/device/trail/recent``
-        the path travelled: closed pieces of 5 s each, and the open piece up to the device;
+    ``map/device/trail``
+        the path travelled, in segments: a row every 0.1 s holds the strip (points at 20 Hz)
+        from the previous row's end to the device; the blueprint shows every row up to the
+        time cursor;
     ``map/projected/{i}``, ``map/indicators/{i}``
         projected obstacle positions (50 Hz); indicator colour (green, red once tripped);
     ``map/events``
@@ -66,12 +68,10 @@ __all__ = [
     "SPEED",
     "TIMELINE",
     "TRAIL",
-    "TRAIL_RECENT",
     "WALL_FORCE",
     "YAW",
     "indicator_entity",
     "projected_entity",
-    "trail_piece_entity",
 ]
 
 APP_ID = "pure-courses"
@@ -80,8 +80,7 @@ TIMELINE = "sim_time"  # duration timeline [s of simulated time]
 MAP = "map"
 COURSE = "map/course"  # every line of the course (one strip each) and the start arrow
 DEVICE = "map/device"  # footprint disc and heading arrow: one entity, two archetypes
-TRAIL = "map/device/trail"
-TRAIL_RECENT = "map/device/trail/recent"
+TRAIL = "map/device/trail"  # segments, shown from the start up to the time cursor
 EVENT_MARKS = "map/events"
 
 PLOTS = "plots"
@@ -131,8 +130,3 @@ def indicator_entity(i: int) -> str:
 def projected_entity(i: int) -> str:
     """Projected obstacle ``i``."""
     return f"map/projected/{i}"
-
-
-def trail_piece_entity(k: int) -> str:
-    """Closed piece ``k`` of the trail (one per chunk)."""
-    return f"{TRAIL}/{k:04d}"

@@ -32,6 +32,7 @@ Cost: ``benchmarks/bench_telemetry.py``, ``benchmarks/RESULTS.md`` (section Tele
 from __future__ import annotations
 
 import atexit
+import functools
 import math
 import time
 import weakref
@@ -53,8 +54,6 @@ from pure_courses.telemetry.entities import (
     HEADING_ARROW_M,
     RED,
     RGB,
-    TRAIL_COLOR,
-    TRAIL_RADIUS_M,
     Z_DEVICE,
     Z_MARKS,
     Z_PROJECTED,
@@ -78,8 +77,7 @@ FILE_CHUNK_S = 30.0  # [s of simulated time] rows per column send, to a file
 LIVE_CHUNK_S = 0.5  # [s] ... to a viewer (it updates at least this often in simulated time)
 MAP_EVERY = 4  # [steps] between logged poses of the device and projections (50 Hz at 200 Hz)
 TRAIL_EVERY = 10  # [steps] between trail points (20 Hz)
-RECENT_EVERY = 20  # [steps] between updates of the open trail piece (10 Hz)
-PIECE_STEPS = 1000  # [steps] per closed trail piece (5 s): one entity each
+SEGMENT_EVERY = 20  # [steps] per trail segment (a row of 3 points; the trail grows at 10 Hz)
 SENS_EVERY = 100  # [steps] between reads of the sensitivities (0.5 s)
 FLUSH_TIMEOUT_S = 10.0  # [s] wait for a viewer to take the last rows
 
@@ -87,6 +85,7 @@ _NF = len(C.FIELDS)
 _STEP, _T, _X, _Y, _PSI = (C.COLUMN[k] for k in ("step", "t", "x", "y", "psi"))
 
 _OPEN: weakref.WeakSet[RerunSink] = weakref.WeakSet()  # recordings not closed yet
+_blueprint = functools.lru_cache(maxsize=32)(make_blueprint)  # a batch records a course often
 
 
 @atexit.register
@@ -267,7 +266,7 @@ class RerunSink:
                 require_viewer(t.url)
             rec.connect_grpc(t.url)
         # What ``default_blueprint=`` of save / connect_grpc sends, once the sink is there.
-        rec.send_blueprint(make_blueprint(sim.course), make_active=False, make_default=True)
+        rec.send_blueprint(_blueprint(sim.course), make_active=False, make_default=True)
         self._rec = rec
         _OPEN.add(self)
         name = self.name or f"{sim.course.name} · {sim.profile.name} · {sim.loop.scheme_name}"
@@ -291,8 +290,7 @@ class RerunSink:
         self._sens_rows: list[tuple[int, list[float]]] = []  # (ns, values) not sent yet
         self._sens_last: tuple[int, list[float]] | None = None  # the last sample
         self._last_pose: tuple[int, float, float] | None = None  # (ns, x, y) of the last row
-        self._piece = 0
-        self._open = np.empty((0, 3))  # points [x, y, z] of the open trail piece
+        self._open = np.empty((0, 3))  # trail points [x, y, z] since the last segment's end
         self._marks: list[tuple[float, float, RGB, str]] = []
         self._color_state: list[bool | None] = [None] * len(self._red)  # as last logged
         self._send_indicator_colors([(0.0, self._red)])
@@ -300,8 +298,10 @@ class RerunSink:
 
     # ------------------------------------------------------------------ sends
     def _columns(self, entity: str, stamps_ns: Any, columns: Any) -> None:
+        """Send ``columns`` at ``stamps_ns`` [ns] (or at a ``rr.TimeColumn`` made of them)."""
         assert self._rec is not None
-        self._rec.send_columns(entity, indexes=[_time(stamps_ns)], columns=columns)
+        index = stamps_ns if isinstance(stamps_ns, rr.TimeColumn) else _time(stamps_ns)
+        self._rec.send_columns(entity, indexes=[index], columns=columns)
 
     def _finish_rows(self) -> None:
         """The end of a run: every row kept, the trail closed, the sensitivities."""
@@ -323,13 +323,14 @@ class RerunSink:
         a = np.frombuffer(buf, dtype=np.float64).reshape(-1, _NF)
         n = len(a)
         ns = np.rint(a[:, _T] * 1e9).astype(np.int64)
+        every_step = _time(ns)  # one index for every per-step series
         for s in C.SERIES:
-            self._columns(s.path, ns, _scalars(a[:, s.index] * s.scale))
+            self._columns(s.path, every_step, _scalars(a[:, s.index] * s.scale))
         limit = float(self.sim.loop.wheels.limit_nm)
         motors = np.empty((n, 5))
         motors[:, :3] = a[:, C.MOTORS.index]
         motors[:, 3], motors[:, 4] = limit, -limit
-        self._columns(C.MOTORS.path, ns, _scalars(motors))
+        self._columns(C.MOTORS.path, every_step, _scalars(motors))
         steps = a[:, _STEP].astype(np.int64)
         self._send_map(a, steps, ns, projected)
         self._trail(steps, ns, a[:, _X], a[:, _Y])
@@ -373,35 +374,37 @@ class RerunSink:
             self._columns(E.projected_entity(i), t, shape.columns(centers=centers))
 
     def _trail(self, steps: np.ndarray, ns: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
-        """Trail points every TRAIL_EVERY steps; a closed piece (an entity of its own) every
-        PIECE_STEPS; the open piece, from the last closed one to the device, every RECENT_EVERY."""
+        """Trail points every TRAIL_EVERY steps, sent as segments: a row every SEGMENT_EVERY
+        steps holds the strip from the previous row's last point (the first: from the first
+        frame) to this point; the blueprint shows every row up to the time cursor."""
         j = np.flatnonzero(steps % TRAIL_EVERY == 0)
+        if not len(self._open) and steps[0] % TRAIL_EVERY:
+            j = np.concatenate([[0], j])  # the trail begins where the recording does
         if not j.size:
             return
         new = np.column_stack([x[j], y[j], np.full(j.size, Z_TRAIL)])
         points = np.concatenate([self._open, new])
-        sample_steps, sample_ns, base = steps[j], ns[j], len(self._open)
-        start, rows, strips = 0, [], []
-        for q in np.flatnonzero(sample_steps % RECENT_EVERY == 0):
-            end = base + int(q) + 1  # points[start:end] is the open piece up to this sample
-            if sample_steps[q] % PIECE_STEPS == 0 and end - start > 1:
-                self._send_piece(points[start:end], int(sample_ns[q]))
-                start = end - 1  # the next piece starts where this one ends
-            rows.append(int(sample_ns[q]))
-            strips.append(points[start:end])
+        base, start, rows, segments = len(self._open), 0, [], []
+        for q in np.flatnonzero(steps[j] % SEGMENT_EVERY == 0):
+            end = base + int(q) + 1  # points[start:end] is the segment up to this sample
+            if end - start > 1:
+                segments.append(points[start:end])
+                rows.append(int(ns[j[q]]))
+                start = end - 1  # the next segment starts where this one ends
         self._open = points[start:]
-        if rows:
-            self._columns(E.TRAIL_RECENT, rows, rr.LineStrips3D.columns(strips=strips))
+        self._send_segments(rows, segments)
 
-    def _send_piece(self, points: np.ndarray, t_ns: int) -> None:
-        strip = rr.LineStrips3D.columns(
-            strips=[points], colors=[TRAIL_COLOR], radii=[TRAIL_RADIUS_M]
-        )
-        self._columns(E.trail_piece_entity(self._piece), [t_ns], strip)
-        self._piece += 1
+    def _send_segments(self, rows: list[int], segments: list[np.ndarray]) -> None:
+        if not rows:
+            return
+        # Segments of one length (the usual case) go as one (rows, points, 3) array: the SDK
+        # converts that at once, a list strip by strip.
+        same = len({len(s) for s in segments}) == 1
+        strips = np.stack(segments) if same else segments
+        self._columns(E.TRAIL, rows, rr.LineStrips3D.columns(strips=strips))
 
     def _close_trail(self) -> None:
-        """At the end: the open piece up to the final position becomes a closed piece."""
+        """At the end: the last segment, up to the final position."""
         if self._last_pose is None:
             return
         t_ns, x, y = self._last_pose
@@ -412,8 +415,7 @@ class RerunSink:
             else np.concatenate([self._open, end])
         )
         if len(points) > 1:
-            self._send_piece(points, t_ns)
-            self._columns(E.TRAIL_RECENT, [t_ns], rr.LineStrips3D.columns(strips=[end]))
+            self._send_segments([t_ns], [points])
         self._open = end
 
     def _sample_sensitivities(self, t_ns: int, end: bool = False) -> None:
@@ -551,7 +553,7 @@ def warm_up() -> None:
     rec = rr.RecordingStream(E.APP_ID, send_properties=False)
     rec.memory_recording()
     course = load_course(courses_dir() / "braking.yaml")
-    rec.send_blueprint(make_blueprint(course), make_active=False, make_default=True)
+    rec.send_blueprint(_blueprint(course), make_active=False, make_default=True)
     log_course(rec, course, 0.2, ())
     rec.send_columns(
         E.SPEED, indexes=[_time([0, 5_000_000])], columns=rr.Scalars.columns(scalars=[0.0, 0.0])

@@ -218,21 +218,32 @@ def test_indicator_turns_red_when_the_event_says(recorded_run):
     assert (red_color >> 24) & 0xFF > (red_color >> 16) & 0xFF  # red channel dominates
 
 
-def test_trail_pieces_cover_the_path(recorded_run):
-    temporal, result = recorded_run.contents.temporal, recorded_run.result
-    pieces = sorted(e for e in temporal if e.startswith(f"/{E.TRAIL}/") and e[-4:].isdigit())
-    assert pieces
-    strips = [np.array(temporal[e]["LineStrips3D:strips"][0][0]) for e in pieces]  # row 0, strip 0
-    for a, b in itertools.pairwise(strips):
-        np.testing.assert_array_equal(a[-1], b[0])  # pieces join up
+def test_trail_segments_cover_the_path(recorded_run):
+    contents, result = recorded_run.contents, recorded_run.result
+    assert not [e for e in contents.temporal if e.startswith(f"/{E.TRAIL}/")]  # one entity
+    times, rows = contents.rows(f"/{E.TRAIL}", "LineStrips3D:strips")
+    assert all(len(strips) == 1 for strips in rows)  # a row: one segment
+    segments = [np.array(strips[0]) for strips in rows]
+    assert np.all(np.diff(times) > 0) and times[-1] == _ns(result.t)
+    assert np.all(np.diff(times)[:-1] == _ns(0.1))  # a segment every 0.1 s, and the last
+    assert all(len(s) == 3 for s in segments[:-1])  # points at 20 Hz
+    for a, b in itertools.pairwise(segments):
+        np.testing.assert_array_equal(a[-1], b[0])  # segments join up
     start = recorded_run.sim.course.start
-    assert strips[0][0][:2] == pytest.approx([start.x, start.y], abs=0.01)
-    assert strips[-1][-1][:2] == pytest.approx([result.x, result.y], abs=1e-5)
-    path = np.concatenate(strips)[:, :2]
+    assert segments[0][0][:2] == pytest.approx([start.x, start.y], abs=0.01)
+    assert segments[-1][-1][:2] == pytest.approx([result.x, result.y], abs=1e-5)
+    # A segment ends where the device is at its row's time.
+    by_time = {_ns(f.t): f for f in recorded_run.frames}
+    for t, s in zip(times, segments, strict=True):
+        f = by_time[int(t)]
+        assert s[-1][:2] == pytest.approx([f.x, f.y], abs=1e-6)
+    path = np.concatenate(segments)[:, :2]
     length = np.hypot(*np.diff(path, axis=0).T).sum()
     frames = recorded_run.frames
     exact = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in itertools.pairwise(frames))
     assert length == pytest.approx(exact, rel=0.02)
+    style = contents.static[f"/{E.TRAIL}"]
+    assert len(style["LineStrips3D:colors"]) == len(style["LineStrips3D:radii"]) == 1
 
 
 def test_recording_properties_explain_the_file(recorded_run):
@@ -445,7 +456,7 @@ def test_chunks_sent_during_the_run_read_back_the_same(tmp_path, chunk_s):
         c.static.pop("/__properties")
     assert one.static == many.static
     assert set(one.temporal) == set(many.temporal)
-    assert any(e.startswith(f"/{E.TRAIL}/") for e in one.temporal)
+    assert f"/{E.TRAIL}" in one.temporal
     for entity, data in one.temporal.items():
         for component in data:
             if component == "sim_time":
@@ -528,3 +539,31 @@ def test_the_map_is_framed_on_the_course_and_the_score_card_is_beside_it(recorde
     fill = max((y1 - y0) / 2 / half_h, (x1 - x0) / 2 / (half_h * MAP_ASPECT))
     assert 0.8 <= fill <= 1.0  # the course fills the view, with a margin
     assert eye["EyeControls3D:eye_up"][0] == [0.0, 1.0, 0.0]  # north up
+
+
+def test_the_map_shows_the_trail_from_the_start_up_to_the_time_cursor(recorded_run):
+    """The trail's segments are rows of one entity: the map view shows all rows of it from the
+    start to the cursor (a visible time range on that entity), the rest of the map as of the
+    cursor."""
+    from rerun.chunk import RrdReader
+
+    bp = _blueprint_store(recorded_run.path)
+    (map_id,) = [p for p, v in bp.items() if v.get("ViewBlueprint:class_identifier") == "3D"]
+    reader = RrdReader(str(recorded_run.path))
+    (store,) = reader.blueprints()
+    ranges = {}
+    for chunk in reader.stream(store=store):
+        batch = chunk.to_record_batch()
+        if "VisibleTimeRanges:ranges" in batch.schema.names:
+            ranges[chunk.entity_path] = batch.column("VisibleTimeRanges:ranges")
+    (path,) = ranges  # on one entity only, in the map view
+    assert path == f"{map_id}/ViewContents/overrides/{E.TRAIL}/visualizers"
+    ((timeline_range,),) = ranges[path].to_pylist()
+    assert timeline_range["timeline"] == E.TIMELINE
+    bounds = ranges[path].values.field("range")
+    start, end = bounds.field("start"), bounds.field("end")
+    names = [start.type.field(i).name for i in range(start.type.num_fields)]
+    kinds = dict(zip(start.type.type_codes, names, strict=True))  # union code -> variant
+    assert kinds[start.type_codes[0].as_py()] == "Infinite"
+    assert kinds[end.type_codes[0].as_py()] == "CursorRelative"
+    assert timeline_range["range"]["end"] == 0
