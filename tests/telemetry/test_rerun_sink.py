@@ -567,3 +567,27 @@ def test_the_map_shows_the_trail_from_the_start_up_to_the_time_cursor(recorded_r
     assert kinds[start.type_codes[0].as_py()] == "Infinite"
     assert kinds[end.type_codes[0].as_py()] == "CursorRelative"
     assert timeline_range["range"]["end"] == 0
+
+
+def test_a_sink_attached_mid_run_starts_the_trail_at_its_first_frame(tmp_path):
+    """Attached after 15 steps, the first segment is shorter (from step 16 to 20), the others
+    three points: one send of unequal segments, read back the same way."""
+    sim = braking_simulation()
+    for _ in range(15):
+        sim.step()
+    log = FrameLog()
+    sim.add_observer(log)
+    sink = attach_rerun(sim, str(tmp_path / "late.rrd"))
+    for _ in range(200):
+        sim.step()
+    sink.close()
+    times, rows = read_rrd(tmp_path / "late.rrd").rows(f"/{E.TRAIL}", "LineStrips3D:strips")
+    segments = [np.array(strips[0]) for strips in rows]
+    first = log.frames[0]
+    assert first.step % 10
+    assert [len(s) for s in segments[:3]] == [2, 3, 3]
+    assert segments[0][0][:2] == pytest.approx([first.x, first.y], abs=1e-6)
+    for a, b in itertools.pairwise(segments):
+        np.testing.assert_array_equal(a[-1], b[0])
+    assert times[-1] == _ns(log.frames[-1].t)
+    assert segments[-1][-1][:2] == pytest.approx([log.frames[-1].x, log.frames[-1].y], abs=1e-6)
