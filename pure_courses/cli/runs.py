@@ -191,8 +191,12 @@ def _run(args: argparse.Namespace) -> int:
             f"run: cannot write {printable(what)}: {err.strerror or err}"
         ) from None
     card = keeper.card
+    close_error = None
     if sink is not None:
-        sink.close(card)  # the card goes into the recording
+        try:
+            sink.close(card)  # the card goes into the recording
+        except PureCoursesError as err:  # a viewer gone: the card is still printed and written
+            close_error = err
     if not args.quiet:  # beside `--json -` the readable card goes to stderr
         print_card(card, Console(stderr=args.json == "-"))
     if args.json == "-":
@@ -209,6 +213,8 @@ def _run(args: argparse.Namespace) -> int:
         return 130
     if rerun_error is not None:
         raise PureCoursesError(f"{rerun_error}; the run was not recorded")
+    if close_error is not None:
+        raise close_error
     return 0
 
 

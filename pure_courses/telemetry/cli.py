@@ -241,12 +241,18 @@ def _replay_recording(path: Path, args: argparse.Namespace) -> int:
 
         sink = attach_rerun(sim, target, name=f"replay of {path.name}")
     sim.run(max_time=recording.stop_time_s)  # a run stopped on request ends where it did
+    viewer_error = None
     if sink is not None:
-        sink.close(keeper.card)
+        try:
+            sink.close(keeper.card)
+        except PureCoursesError as err:  # a viewer gone: the score is still written
+            viewer_error = err
     card = keeper.card.to_dict() if keeper.card is not None else {}
     text = json.dumps(card, indent=2, default=str)
     if args.json:
         write_text("--json", args.json, text + "\n")
     if args.score:
         sys.stdout.write(text + "\n")
+    if viewer_error is not None:
+        raise viewer_error
     return 0

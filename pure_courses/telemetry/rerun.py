@@ -209,7 +209,10 @@ class RerunSink:
 
     def close(self, score_card: Any = None) -> None:
         """Log ``score_card`` (the run's :class:`~pure_courses.scoring.ScoreCard`, if any), send
-        what is left and close the recording (idempotent; a file gets its footer)."""
+        what is left and close the recording (idempotent; a file gets its footer).
+
+        Raises :class:`~pure_courses.errors.PureCoursesError` when a viewer does not take the
+        last rows within :data:`FLUSH_TIMEOUT_S`."""
         rec = self._rec
         if rec is None:
             return
@@ -224,6 +227,12 @@ class RerunSink:
             try:
                 if self.target.live:  # a viewer gets at most FLUSH_TIMEOUT_S to take the rows
                     rec.flush(timeout_sec=FLUSH_TIMEOUT_S)
+            except RuntimeError:  # the SDK's "connection severed" or "Flush timed out"
+                raise PureCoursesError(
+                    f"--rerun {self.target.kind}: the Rerun viewer did not take the last rows "
+                    f"(closed, or not within {FLUSH_TIMEOUT_S:g} s); use --rerun PATH.rrd and "
+                    "open the file later"
+                ) from None
             finally:
                 rec.disconnect()  # a file: everything written, then the footer
 

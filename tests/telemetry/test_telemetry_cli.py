@@ -256,3 +256,34 @@ def test_a_batch_run_records_its_score_card(tmp_path):
     props = read_properties(path)
     assert props["score_card"]["score"] == pytest.approx(float(row["score"]))
     assert props["run"]["seed"] == 7
+
+
+@pytest.mark.slow  # the SDK gives up on the gone viewer after ~10 s of its own
+def test_a_viewer_that_closes_during_the_run_still_gets_the_card_printed(
+    tmp_path, capsys, monkeypatch
+):
+    # A viewer listens when the run starts recording and is gone before the end (closed by its
+    # user, crashed): the close is one line, and the card is printed and written all the same.
+    import socket
+
+    from pure_courses.telemetry import rerun as sink_module
+
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen()
+    port = listener.getsockname()[1]
+
+    def viewer_then_gone(url):
+        viewer.require_viewer(url)  # it is there ...
+        listener.close()  # ... and then it is not
+
+    monkeypatch.setattr(sink_module, "require_viewer", viewer_then_gone)
+    monkeypatch.setattr(sink_module, "FLUSH_TIMEOUT_S", 1.0)  # the SDK's retries end sooner
+    card_path = tmp_path / "card.json"
+    code = _main(["run", "braking", "--rerun", f"connect={port}", "--json", str(card_path)])
+    assert code == 2
+    out, err = capsys.readouterr()
+    assert json.loads(card_path.read_text())["reason"]
+    assert "core" in out.lower()
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "--rerun connect: the Rerun viewer did not take the last rows" in err
