@@ -7,7 +7,8 @@ imports in place of the sources. Nothing else changes: the sources stay the refe
 ``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
 or was built from another version of its source. ``PURE_COURSES_PURE_PYTHON=1``, the one switch
 for "run from the sources", also installs without compiling (``PURE_COURSES_NO_COMPILE=1``, its
-older name, still works); if compiling fails (no C compiler), the install goes on in pure Python.
+older name, still works; a comma-separated list of module names compiles all but those); if
+compiling fails (no C compiler), the install goes on in pure Python.
 The generated C goes to ``build/cython/``; the extension modules themselves sit beside their
 sources (an editable install imports them from there; they are git-ignored).
 """
@@ -110,7 +111,8 @@ class OptionalBuildExt(build_ext):
 
 
 def _extensions() -> list[Extension]:
-    if os.environ.get("PURE_COURSES_PURE_PYTHON", "") not in ("", "0"):
+    forced = _load_speedups().forced_source()  # True: compile nothing; a set: not those
+    if forced is True:
         return []
     if os.environ.get("PURE_COURSES_NO_COMPILE") == "1":  # the older name of the same switch
         return []
@@ -118,7 +120,11 @@ def _extensions() -> list[Extension]:
         from Cython.Build import cythonize
     except ImportError:
         return []
-    exts = [Extension(m, [str(_source(m).relative_to(HERE))]) for m in COMPILED]
+    exts = [
+        Extension(m, [str(_source(m).relative_to(HERE))])
+        for m in COMPILED
+        if m not in (forced or ())
+    ]
     return cythonize(
         exts,
         language_level=3,

@@ -6,7 +6,11 @@ SHA-256 of each source (and its ``.pxd``) it compiled. A
 compiled module is used only while its source is unchanged: after an edit (or a checkout) the
 Python source is imported instead, with one warning naming the modules and how to rebuild
 (``pip install -e .``). ``PURE_COURSES_PURE_PYTHON=1`` runs everything from the sources (for
-comparisons and debugging). The package behaves the same either way; only the speed differs.
+comparisons and debugging); a comma-separated list of module names
+(``PURE_COURSES_PURE_PYTHON=pure_courses.world,pure_courses.scoring``) runs only those from their
+sources, plus any compiled module whose ``.pxd`` cimports one of them. At install, the same value
+keeps those modules from being compiled. The package behaves the same either way; only the speed
+differs.
 """
 
 from __future__ import annotations
@@ -20,12 +24,14 @@ import os
 import re
 import sys
 import warnings
+from collections.abc import Iterable
 from pathlib import Path
 
 __all__ = [
     "ENV_PURE_PYTHON",
     "compiled_modules",
     "describe",
+    "forced_source",
     "install_guard",
     "source_digest",
     "status",
@@ -42,13 +48,32 @@ def _module_name(package_dir: Path, so: Path) -> str:
     return ".".join((*rel.parent.parts, stem))
 
 
-def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) -> dict[str, str]:
+def forced_source(value: str | None = None) -> bool | frozenset[str]:
+    """What ``PURE_COURSES_PURE_PYTHON`` (or ``value``) asks to run from source: ``True`` for
+    every module (``1``), ``False`` for none (unset, empty or ``0``), else the set of module
+    names in its comma-separated list."""
+    if value is None:
+        value = os.environ.get(ENV_PURE_PYTHON, "")
+    value = value.strip()
+    if value in ("", "0"):
+        return False
+    if value == "1":
+        return True
+    return frozenset(name.strip() for name in value.split(",") if name.strip())
+
+
+def status(
+    package_dir: Path = PACKAGE_DIR, force_source: bool | Iterable[str] | None = None
+) -> dict[str, str]:
     """For every compiled module found under ``package_dir``: ``"compiled"`` when it will be
     used, else why its source is used instead (``"source: stale"``, ``"source: not in
-    manifest"``, ``"source: PURE_COURSES_PURE_PYTHON=1"``, ``"source: needs M compiled"`` when
-    its ``.pxd`` cimports a module ``M`` that runs from source)."""
+    manifest"``, ``"source: PURE_COURSES_PURE_PYTHON=1"``, ``"source: named in
+    PURE_COURSES_PURE_PYTHON"``, ``"source: needs M compiled"`` when its ``.pxd`` cimports a
+    module ``M`` that runs from source). ``force_source`` defaults to :func:`forced_source`; a
+    set of names forces only those."""
     if force_source is None:
-        force_source = os.environ.get(ENV_PURE_PYTHON, "") not in ("", "0")
+        force_source = forced_source()
+    named = frozenset() if isinstance(force_source, bool) else frozenset(force_source)
     suffixes = tuple(importlib.machinery.EXTENSION_SUFFIXES)
     found = sorted(p for p in package_dir.rglob("*.so") if p.name.endswith(suffixes))
     if not found:
@@ -61,8 +86,10 @@ def status(package_dir: Path = PACKAGE_DIR, force_source: bool | None = None) ->
     for so in found:
         name = _module_name(package_dir, so)
         source = so.parent / (so.name.split(".", 1)[0] + ".py")
-        if force_source:
+        if force_source is True:
             out[name] = f"source: {ENV_PURE_PYTHON}=1"
+        elif name in named:
+            out[name] = f"source: named in {ENV_PURE_PYTHON}"
         elif name not in manifest:
             out[name] = "source: not in manifest"
         elif not source.exists():
@@ -144,6 +171,16 @@ def install_guard() -> None:
     use_source = {name for name, how in _STATUS.items() if how != "compiled"}
     if use_source:
         sys.meta_path.insert(0, _SourceFirst(use_source))
+    forced = forced_source()
+    unknown = sorted(forced - set(_STATUS)) if _STATUS and not isinstance(forced, bool) else []
+    if unknown:
+        warnings.warn_explicit(
+            f"{ENV_PURE_PYTHON}: {', '.join(unknown)}: not among the compiled modules "
+            f"({', '.join(sorted(_STATUS))})",
+            RuntimeWarning,
+            filename="pure-courses",
+            lineno=0,
+        )
     stale = sorted(name for name, how in _STATUS.items() if how.startswith("source: stale"))
     if stale:
         warnings.warn_explicit(  # one line: no source line is shown for this "file"

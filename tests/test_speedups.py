@@ -67,6 +67,38 @@ def test_status_without_manifest_or_when_forced_uses_the_sources(tmp_path):
     assert _speedups.status(pkg, force_source=False) == {"pkg.sub.mod": "source: not in manifest"}
 
 
+def test_the_switch_is_off_all_or_a_list_of_module_names():
+    assert _speedups.forced_source("") is False
+    assert _speedups.forced_source("0") is False
+    assert _speedups.forced_source("1") is True
+    assert _speedups.forced_source(" pure_courses.world, pure_courses.scoring ,") == {
+        "pure_courses.world",
+        "pure_courses.scoring",
+    }
+
+
+def test_a_listed_module_and_those_built_against_it_run_from_source(tmp_path):
+    pkg = _package(tmp_path)
+    manifest = json.loads((pkg / "_compiled.json").read_text())
+    for name, pxd in (("user", "from pkg.sub.mod cimport A\n"), ("other", None)):
+        (pkg / f"{name}.py").write_text(f"{name} = 1\n")
+        if pxd:
+            (pkg / f"{name}.pxd").write_text(pxd)
+        (pkg / f"{name}{SUFFIX}").write_bytes(b"")
+        manifest[f"pkg.{name}"] = _speedups.source_digest(pkg / f"{name}.py")
+    (pkg / "_compiled.json").write_text(json.dumps(manifest))
+    assert _speedups.status(pkg, force_source={"pkg.sub.mod"}) == {
+        "pkg.other": "compiled",
+        "pkg.sub.mod": "source: named in PURE_COURSES_PURE_PYTHON",
+        "pkg.user": "source: needs pkg.sub.mod compiled",
+    }
+    assert _speedups.status(pkg, force_source={"pkg.other"}) == {
+        "pkg.other": "source: named in PURE_COURSES_PURE_PYTHON",
+        "pkg.sub.mod": "compiled",
+        "pkg.user": "compiled",
+    }
+
+
 def test_no_compiled_modules_means_an_empty_status(tmp_path):
     (tmp_path / "pkg").mkdir()
     (tmp_path / "pkg" / "a.py").write_text("")
@@ -130,6 +162,44 @@ def test_compiled_and_source_runs_give_identical_frames(course):
     # Bit for bit the same run: every frame, the end, the place.
     assert compiled == {**source, "file": compiled["file"], "compiled": compiled["compiled"]}
     assert compiled["reason"] in ("goal", "stopped")
+
+
+_WHICH = r"""
+import json, warnings
+warnings.simplefilter("always")
+with warnings.catch_warnings(record=True) as caught:
+    from pure_courses import _speedups
+import pure_courses.loop.sim, pure_courses.scoring, pure_courses.world
+print(json.dumps({"compiled": _speedups.compiled_modules(), "how": _speedups.describe(),
+                  "warnings": [str(w.message) for w in caught],
+                  "files": {m: __import__(m, fromlist=["x"]).__file__
+                            for m in ("pure_courses.loop.sim", "pure_courses.scoring",
+                                      "pure_courses.world")}}))
+"""
+
+
+@pytest.mark.slow
+def test_a_listed_module_runs_from_its_source_and_the_others_compiled():
+    if not (_speedups.PACKAGE_DIR / _speedups.MANIFEST).exists():
+        pytest.skip("this install compiled nothing (no C compiler, or PURE_COURSES_NO_COMPILE=1)")
+    env = {**os.environ, _speedups.ENV_PURE_PYTHON: "pure_courses.world,pure_courses.nowhere"}
+    out = subprocess.run(
+        [sys.executable, "-c", _WHICH], env=env, capture_output=True, text=True, check=True
+    )
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["files"]["pure_courses.world"].endswith("pure_courses/world.py")
+    assert got["files"]["pure_courses.loop.sim"].endswith(SUFFIX)
+    assert got["files"]["pure_courses.scoring"].endswith(SUFFIX)
+    assert (
+        "pure_courses.world" not in got["compiled"] and "pure_courses.loop.sim" in got["compiled"]
+    )
+    total = len(got["compiled"]) + 1
+    assert got["how"] == f"{total - 1} of {total} modules compiled, the others run from source"
+    # A misspelt name is said, not silently ignored.
+    assert any(
+        w.startswith("PURE_COURSES_PURE_PYTHON: pure_courses.nowhere: not among the compiled")
+        for w in got["warnings"]
+    )
 
 
 def _version(pure: bool) -> str:
