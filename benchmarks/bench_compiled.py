@@ -1,7 +1,7 @@
 """What each compiled module is worth on whole runs: CPU time with it running from its source.
 
     .venv/bin/python benchmarks/bench_compiled.py [--rounds 5] [--passes 3] [--together A,B]
-                                                  [--batch] [--no-singles]
+                                                  [--batch] [--no-singles] [--raw FILE]
 
 A whole run is what ``pure_courses.run(course)`` does (load the course, ride it with the scripted
 nominal rider and HACS3, keep the score card); one pass rides the 12 shipped courses in one
@@ -10,8 +10,10 @@ module alone from its source (``PURE_COURSES_PURE_PYTHON=<module>``; a module wh
 cimports it runs from source too, and the table names them), and ``--together`` a set of modules
 from source at once. Each configuration runs in its own process (the choice is made at import),
 configurations alternate within every round, and each process times ``--passes`` passes after an
-untimed one, in CPU time (``time.process_time``), keeping its fastest. A configuration's slowdown
-is the median over rounds of its time over the all-compiled time of the same round.
+untimed one, in CPU time (``time.process_time``), keeping its fastest. A configuration's slowdown:
+"fastest", its fastest pass of all rounds over the all-compiled one's (the figure least disturbed
+by others' load on a shared machine), and "paired", the median over rounds of its time over the
+all-compiled time of the same round.
 ``--batch`` also times ``pure-courses batch --jobs 1`` (the same 12 runs in a worker process, the
 summary and plot) for all compiled, all from source and ``--together``, as user+sys CPU of the
 command and its children.
@@ -106,6 +108,7 @@ def main() -> None:
     ap.add_argument("--together", default="", help="comma-separated modules, also as one config")
     ap.add_argument("--batch", action="store_true", help="also time the batch command")
     ap.add_argument("--no-singles", action="store_true", help="skip the one-module configurations")
+    ap.add_argument("--raw", help="write every timing to this JSON file")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.child:
@@ -150,25 +153,32 @@ def main() -> None:
         print(f"round {r + 1}/{args.rounds} done ({time.time() - t_start:.0f} s)", file=sys.stderr)
 
     base = cpu["all compiled"]
-    if args.together:
-        print("together:", ", ".join(sources["together"]))
     print(
-        f"{len(modules)} compiled modules; {args.rounds} rounds, fastest of {args.passes} passes"
-        f" per process; load average {os.getloadavg()[0]:.1f}"
+        f"{len(modules)} compiled modules; {args.rounds} rounds x {args.passes} passes per"
+        f" configuration; load average {os.getloadavg()[0]:.1f}"
     )
-    print(f"all compiled: one pass (12 whole runs) {statistics.median(base):.3f} s CPU")
+    print(
+        f"all compiled: one pass (12 whole runs) {min(base):.3f} s CPU fastest,"
+        f" {statistics.median(base):.3f} s median of the rounds' fastest"
+    )
+    print(
+        "slowdown over all compiled: fastest = fastest pass / fastest pass;"
+        " paired = median over rounds"
+    )
+    if args.together:
+        print("together:", ", ".join(m.removeprefix("pure_courses.") for m in sources["together"]))
     print()
-    print(f"{'from source':34s} {'slowdown':>9s} {'range':>15s} {'lines':>6s}  also from source")
-    rows = []
+    print(f"{'from source':20s} {'fastest':>8s} {'paired':>7s} {'lines':>6s}  also from source")
     for label in labels[1:]:
-        ratios = [c / b - 1 for c, b in zip(cpu[label], base, strict=True)]
-        extra = [m for m in sources[label] if m != label]
+        fastest = min(cpu[label]) / min(base) - 1
+        paired = statistics.median(c / b - 1 for c, b in zip(cpu[label], base, strict=True))
+        extra = [m for m in sources[label] if m != label] if label in modules else []
         n = lines(label) if label in modules else ""
-        rows.append((label, statistics.median(ratios), min(ratios), max(ratios), n, extra))
-    for label, med, lo, hi, n, extra in rows:
-        also = ", ".join(m.removeprefix("pure_courses.") for m in extra) if label in modules else ""
         name = label.removeprefix("pure_courses.")
-        print(f"{name:34s} {med:+8.1%} {lo:+6.1%}..{hi:+6.1%} {n!s:>6s}  {also}")
+        also = ", ".join(m.removeprefix("pure_courses.") for m in extra)
+        print(f"{name:20s} {fastest:+8.1%} {paired:+7.1%} {n!s:>6s}  {also}")
+    if args.raw:
+        Path(args.raw).write_text(json.dumps({"cpu": cpu, "batch": batch, "sources": sources}))
     if batch:
         print()
         b0 = batch["all compiled"]
@@ -176,7 +186,8 @@ def main() -> None:
         for label, values in batch.items():
             if label != "all compiled":
                 ratios = [v / b - 1 for v, b in zip(values, b0, strict=True)]
-                print(f"  {label}: {statistics.median(ratios):+.1%}")
+                fastest = min(values) / min(b0) - 1
+                print(f"  {label}: {fastest:+.1%} fastest, {statistics.median(ratios):+.1%} paired")
 
 
 if __name__ == "__main__":
