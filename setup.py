@@ -1,6 +1,6 @@
 """Build script: the package is pure Python; its hot path is also compiled with Cython.
 
-The modules in :data:`COMPILED` (the physics, controller, rider, world and loop code run at
+The modules in :data:`COMPILED` (the physics, controller, rider, loop and scoring code run at
 200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside a source types
 some classes' attributes as C doubles), which Python
 imports in place of the sources. Nothing else changes: the sources stay the reference, and
@@ -29,20 +29,19 @@ from setuptools.command.build_ext import build_ext
 HERE = Path(__file__).parent
 MANIFEST = "_compiled.json"  # {module: sha256 of the source (+ .pxd) it was compiled from}
 
+# Each earns its place: from source it slows whole runs by >= 2 %, or a kept one's .pxd cimports
+# it (benchmarks/bench_compiled.py; the figures are in benchmarks/RESULTS.md).
 COMPILED = [
     "pure_courses.model.planar",
-    "pure_courses.model.yaw",
     "pure_courses.model.motors",
     "pure_courses.control.balance",
     "pure_courses.control.schemes",
     "pure_courses.control.sensors",
     "pure_courses.control.spin",
     "pure_courses.body.torso",
-    "pure_courses.loop.perception",
     "pure_courses.policies.route",
     "pure_courses.policies.scripted",
     "pure_courses.loop.closed_loop",
-    "pure_courses.world",
     "pure_courses.loop.sim",
     "pure_courses.scoring",
 ]
@@ -82,6 +81,13 @@ class OptionalBuildExt(build_ext):
         name = COMPILED[0]  # the package directory is the module's ancestor by its depth
         out = Path(self.get_ext_fullpath(name)).parents[name.count(".") - 1] / MANIFEST
         out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
+        # A module dropped from COMPILED (or not compiled this time) loses its older compiled
+        # copy, so the package holds what this build compiled and nothing else.
+        for so in out.parent.rglob("*.so"):
+            rel = so.relative_to(out.parent.parent)
+            module = ".".join((*rel.parent.parts, rel.name.split(".", 1)[0]))
+            if so.name.endswith(tuple(EXTENSION_SUFFIXES)) and module not in built:
+                so.unlink()
 
     def copy_file(self, infile, outfile, *args, **kwargs):
         """Put a compiled module in place by rename, never by rewriting it: a process that has

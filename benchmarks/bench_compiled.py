@@ -1,6 +1,6 @@
 """What each compiled module is worth on whole runs: CPU time with it running from its source.
 
-    .venv/bin/python benchmarks/bench_compiled.py [--rounds 5] [--passes 3] [--together A,B]
+    .venv/bin/python benchmarks/bench_compiled.py [--rounds 5] [--passes 3] [--together A,B ...]
                                                   [--batch] [--no-singles] [--raw FILE]
 
 A whole run is what ``pure_courses.run(course)`` does (load the course, ride it with the scripted
@@ -105,7 +105,13 @@ def main() -> None:
     )
     ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--passes", type=int, default=3)
-    ap.add_argument("--together", default="", help="comma-separated modules, also as one config")
+    ap.add_argument(
+        "--together",
+        action="append",
+        default=[],
+        metavar="A,B",
+        help="comma-separated modules from source at once, one more configuration (repeatable)",
+    )
     ap.add_argument("--batch", action="store_true", help="also time the batch command")
     ap.add_argument("--no-singles", action="store_true", help="skip the one-module configurations")
     ap.add_argument("--raw", help="write every timing to this JSON file")
@@ -124,8 +130,8 @@ def main() -> None:
     configs: dict[str, str | None] = {"all compiled": None, "all from source": "1"}
     if not args.no_singles:
         configs.update({m: m for m in modules})
-    if args.together:
-        configs["together"] = args.together
+    for i, group in enumerate(args.together, 1):
+        configs[f"together {i}"] = group
     # What each configuration really runs from source (a .pxd cimport drags its users along).
     sources = {
         label: sorted(
@@ -139,7 +145,7 @@ def main() -> None:
     labels = list(configs)
     cpu: dict[str, list[float]] = {label: [] for label in labels}
     batch: dict[str, list[float]] = {}
-    batch_labels = ["all compiled", "all from source", "together"]
+    batch_labels = ["all compiled", "all from source", *(c for c in configs if "together" in c)]
     t_start = time.time()
     for r in range(args.rounds):
         order = labels[r % len(labels) :] + labels[: r % len(labels)]  # rotate the order
@@ -165,8 +171,8 @@ def main() -> None:
         "slowdown over all compiled: fastest = fastest pass / fastest pass;"
         " paired = median over rounds"
     )
-    if args.together:
-        print("together:", ", ".join(m.removeprefix("pure_courses.") for m in sources["together"]))
+    for label in (label for label in configs if label.startswith("together")):
+        print(f"{label}:", ", ".join(m.removeprefix("pure_courses.") for m in sources[label]))
     print()
     print(f"{'from source':20s} {'fastest':>8s} {'paired':>7s} {'lines':>6s}  also from source")
     for label in labels[1:]:

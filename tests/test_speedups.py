@@ -169,12 +169,12 @@ import json, warnings
 warnings.simplefilter("always")
 with warnings.catch_warnings(record=True) as caught:
     from pure_courses import _speedups
-import pure_courses.loop.sim, pure_courses.scoring, pure_courses.world
+import pure_courses.loop.sim, pure_courses.model.planar, pure_courses.scoring
 print(json.dumps({"compiled": _speedups.compiled_modules(), "how": _speedups.describe(),
                   "warnings": [str(w.message) for w in caught],
                   "files": {m: __import__(m, fromlist=["x"]).__file__
-                            for m in ("pure_courses.loop.sim", "pure_courses.scoring",
-                                      "pure_courses.world")}}))
+                            for m in ("pure_courses.loop.sim", "pure_courses.model.planar",
+                                      "pure_courses.scoring")}}))
 """
 
 
@@ -182,17 +182,16 @@ print(json.dumps({"compiled": _speedups.compiled_modules(), "how": _speedups.des
 def test_a_listed_module_runs_from_its_source_and_the_others_compiled():
     if not (_speedups.PACKAGE_DIR / _speedups.MANIFEST).exists():
         pytest.skip("this install compiled nothing (no C compiler, or PURE_COURSES_NO_COMPILE=1)")
-    env = {**os.environ, _speedups.ENV_PURE_PYTHON: "pure_courses.world,pure_courses.nowhere"}
+    env = {**os.environ, _speedups.ENV_PURE_PYTHON: "pure_courses.scoring,pure_courses.nowhere"}
     out = subprocess.run(
         [sys.executable, "-c", _WHICH], env=env, capture_output=True, text=True, check=True
     )
     got = json.loads(out.stdout.strip().splitlines()[-1])
-    assert got["files"]["pure_courses.world"].endswith("pure_courses/world.py")
+    assert got["files"]["pure_courses.scoring"].endswith("pure_courses/scoring.py")
     assert got["files"]["pure_courses.loop.sim"].endswith(SUFFIX)
-    assert got["files"]["pure_courses.scoring"].endswith(SUFFIX)
-    assert (
-        "pure_courses.world" not in got["compiled"] and "pure_courses.loop.sim" in got["compiled"]
-    )
+    assert got["files"]["pure_courses.model.planar"].endswith(SUFFIX)
+    assert "pure_courses.scoring" not in got["compiled"]
+    assert "pure_courses.loop.sim" in got["compiled"]
     total = len(got["compiled"]) + 1
     assert got["how"] == f"{total - 1} of {total} modules compiled, the others run from source"
     # A misspelt name is said, not silently ignored.
