@@ -1,9 +1,9 @@
 """Build script: the package is pure Python; its hot path is also compiled with Cython.
 
 The modules in :data:`COMPILED` (the physics, controller, rider, loop and scoring code run at
-200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside a source types
-some classes' attributes as C doubles), which Python
-imports in place of the sources. Nothing else changes: the sources stay the reference, and
+200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside
+a source types some classes' attributes as C doubles), which Python imports in place of the
+sources. Nothing else changes: the sources stay the reference, and
 ``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
 or was built from another version of its source. ``PURE_COURSES_PURE_PYTHON=1``, the one switch
 for "run from the sources", also installs without compiling (``PURE_COURSES_NO_COMPILE=1``, its

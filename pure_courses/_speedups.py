@@ -7,10 +7,10 @@ compiled module is used only while its source is unchanged: after an edit (or a 
 Python source is imported instead, with one warning naming the modules and how to rebuild
 (``pip install -e .``). ``PURE_COURSES_PURE_PYTHON=1`` runs everything from the sources (for
 comparisons and debugging); a comma-separated list of module names
-(``PURE_COURSES_PURE_PYTHON=pure_courses.world,pure_courses.scoring``) runs only those from their
-sources, plus any compiled module whose ``.pxd`` cimports one of them. At install, the same value
-keeps those modules from being compiled. The package behaves the same either way; only the speed
-differs.
+(``PURE_COURSES_PURE_PYTHON=pure_courses.scoring,pure_courses.policies.route``) runs only those
+from their sources, plus any compiled module whose ``.pxd`` cimports one of them. At install, the
+same value keeps those modules from being compiled. The package behaves the same either way; only
+the speed differs.
 """
 
 from __future__ import annotations
@@ -132,8 +132,8 @@ def compiled_modules() -> list[str]:
 
 
 def describe() -> str:
-    """How this process runs the hot path, as decided at import: ``"16 compiled modules"``,
-    ``"12 of 16 modules compiled, the others run from source"`` or ``"pure Python"``."""
+    """How this process runs the hot path, as decided at import: ``"12 compiled modules"``,
+    ``"11 of 12 modules compiled, the others run from source"`` or ``"pure Python"``."""
     compiled = len(compiled_modules())
     if compiled and compiled == len(_STATUS):
         return f"{compiled} compiled modules"
