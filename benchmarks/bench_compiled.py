@@ -1,6 +1,6 @@
 """What each compiled module is worth on whole runs: CPU time with it running from its source.
 
-    .venv/bin/python benchmarks/bench_compiled.py [--rounds 5] [--passes 3] [--together A,B ...]
+    .venv/bin/python benchmarks/bench_compiled.py [--rounds 8] [--passes 6] [--together A,B ...]
                                                   [--batch] [--no-singles] [--raw FILE]
 
 A whole run is what ``pure_courses.run(course)`` does (load the course, ride it with the scripted
@@ -103,8 +103,8 @@ def main() -> None:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--passes", type=int, default=3)
+    ap.add_argument("--rounds", type=int, default=8)
+    ap.add_argument("--passes", type=int, default=6)
     ap.add_argument(
         "--together",
         action="append",
@@ -130,6 +130,13 @@ def main() -> None:
     configs: dict[str, str | None] = {"all compiled": None, "all from source": "1"}
     if not args.no_singles:
         configs.update({m: m for m in modules})
+    for group in args.together:
+        names = _speedups.forced_source(group)
+        unknown = sorted(names - set(modules)) if isinstance(names, frozenset) else [group]
+        if unknown or not names:
+            compiled = ", ".join(m.removeprefix("pure_courses.") for m in modules)
+            sys.stderr.write(f"--together: not compiled here: {', '.join(unknown)} ({compiled})\n")
+            sys.exit(2)
     for i, group in enumerate(args.together, 1):
         configs[f"together {i}"] = group
     # What each configuration really runs from source (a .pxd cimport drags its users along).
