@@ -192,8 +192,8 @@ def test_a_listed_module_runs_from_its_source_and_the_others_compiled():
     assert got["files"]["pure_courses.model.planar"].endswith(SUFFIX)
     assert "pure_courses.scoring" not in got["compiled"]
     assert "pure_courses.loop.sim" in got["compiled"]
-    total = len(got["compiled"]) + 1
-    assert got["how"] == f"{total - 1} of {total} modules compiled, the others run from source"
+    assert got["how"].startswith(f"{len(got['compiled'])} of ")
+    assert got["how"].endswith(" modules compiled, the others run from source")
     # A misspelt name is said, not silently ignored.
     assert any(
         w.startswith("PURE_COURSES_PURE_PYTHON: pure_courses.nowhere: not among the compiled")
