@@ -1,13 +1,14 @@
 """Build script: the package is pure Python; its hot path is also compiled with Cython.
 
-The modules in :data:`COMPILED` (the physics, controller, rider, world and loop code run at
-200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside a source types
-some classes' attributes as C doubles), which Python
-imports in place of the sources. Nothing else changes: the sources stay the reference, and
+The modules in :data:`COMPILED` (the physics, controller, rider, loop and scoring code run at
+200 Hz) are compiled from the very same ``.py`` sources into extension modules (a ``.pxd`` beside
+a source types some classes' attributes as C doubles), which Python imports in place of the
+sources. Nothing else changes: the sources stay the reference, and
 ``pure_courses._speedups`` falls back to them (with a warning) when a compiled module is missing
 or was built from another version of its source. ``PURE_COURSES_PURE_PYTHON=1``, the one switch
 for "run from the sources", also installs without compiling (``PURE_COURSES_NO_COMPILE=1``, its
-older name, still works); if compiling fails (no C compiler), the install goes on in pure Python.
+older name, still works; a comma-separated list of module names compiles all but those); if
+compiling fails (no C compiler), the install goes on in pure Python.
 The generated C goes to ``build/cython/``; the extension modules themselves sit beside their
 sources (an editable install imports them from there; they are git-ignored).
 """
@@ -28,20 +29,19 @@ from setuptools.command.build_ext import build_ext
 HERE = Path(__file__).parent
 MANIFEST = "_compiled.json"  # {module: sha256 of the source (+ .pxd) it was compiled from}
 
+# Each earns its place: from source it slows whole runs by >= 2 %, or a kept one's .pxd cimports
+# it (benchmarks/bench_compiled.py; the figures are in benchmarks/RESULTS.md).
 COMPILED = [
     "pure_courses.model.planar",
-    "pure_courses.model.yaw",
     "pure_courses.model.motors",
     "pure_courses.control.balance",
     "pure_courses.control.schemes",
     "pure_courses.control.sensors",
     "pure_courses.control.spin",
     "pure_courses.body.torso",
-    "pure_courses.loop.perception",
     "pure_courses.policies.route",
     "pure_courses.policies.scripted",
     "pure_courses.loop.closed_loop",
-    "pure_courses.world",
     "pure_courses.loop.sim",
     "pure_courses.scoring",
 ]
@@ -81,6 +81,13 @@ class OptionalBuildExt(build_ext):
         name = COMPILED[0]  # the package directory is the module's ancestor by its depth
         out = Path(self.get_ext_fullpath(name)).parents[name.count(".") - 1] / MANIFEST
         out.write_text(json.dumps(built, indent=1, sort_keys=True) + "\n")
+        # A module dropped from COMPILED (or not compiled this time) loses its older compiled
+        # copy, so the package holds what this build compiled and nothing else.
+        for so in out.parent.rglob("*.so"):
+            rel = so.relative_to(out.parent.parent)
+            module = ".".join((*rel.parent.parts, rel.name.split(".", 1)[0]))
+            if so.name.endswith(tuple(EXTENSION_SUFFIXES)) and module not in built:
+                so.unlink()
 
     def copy_file(self, infile, outfile, *args, **kwargs):
         """Put a compiled module in place by rename, never by rewriting it: a process that has
@@ -110,7 +117,8 @@ class OptionalBuildExt(build_ext):
 
 
 def _extensions() -> list[Extension]:
-    if os.environ.get("PURE_COURSES_PURE_PYTHON", "") not in ("", "0"):
+    forced = _load_speedups().forced_source()  # True: compile nothing; a set: not those
+    if forced is True:
         return []
     if os.environ.get("PURE_COURSES_NO_COMPILE") == "1":  # the older name of the same switch
         return []
@@ -118,7 +126,11 @@ def _extensions() -> list[Extension]:
         from Cython.Build import cythonize
     except ImportError:
         return []
-    exts = [Extension(m, [str(_source(m).relative_to(HERE))]) for m in COMPILED]
+    exts = [
+        Extension(m, [str(_source(m).relative_to(HERE))])
+        for m in COMPILED
+        if m not in (forced or ())
+    ]
     return cythonize(
         exts,
         language_level=3,
