@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 
+from rich import box
 from rich.console import Console, Group
 from rich.markup import escape
 from rich.panel import Panel
@@ -20,6 +21,7 @@ __all__ = [
     "summary_markdown",
     "summary_rows",
     "summary_table",
+    "terminal_table",
     "write_summary",
 ]
 
@@ -229,6 +231,47 @@ def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
     return table
 
 
+def terminal_table(rows: list[dict], title: str = "batch summary") -> Table:
+    """The batch summary for a terminal: the same groups as :func:`summary_table`, narrower so
+    the default batch fits 80 columns — a rider or scheme shared by every row goes into the
+    title, errors and failures by status share one column (``fall 1 · error 2``, ``—`` for
+    none). ``summary.txt`` and ``summary.md`` keep every column."""
+    swept = swept_keys(rows)
+    summary = summary_rows(rows)
+    shared = {k: summary[0][k] for k in ("rider", "scheme") if len({s[k] for s in summary}) == 1}
+    names = [k for k in ("course", "rider", "scheme") if k not in shared]
+    if shared:
+        title += " · " + " · ".join(f"{k} {printable(v)}" for k, v in shared.items())
+    header = [*names, *swept, "runs", "done", "failed", "score ± sd", "min", "time [s] ± sd"]
+    table = Table(title=escape(title), box=box.SIMPLE_HEAD, pad_edge=False)  # fits 80 columns
+    for col in header:
+        table.add_column(escape(col), justify="left" if col in names else "right", overflow="fold")
+    for s in summary:
+        failed = [f"{k} {s[k]}" for k in FAILED if s[k]]
+        if s["errors"]:
+            failed.append(f"error {s['errors']}")
+        table.add_row(
+            *(_name(s[k]) for k in names),
+            *("—" if s[k] is None else f"{s[k]:.2f}" for k in swept),
+            str(s["runs"]),
+            f"{100 * s['completion_rate']:.0f} %",
+            " · ".join(failed) or "—",
+            _pm(s["score_mean"], s["score_sd"], 1),
+            "—" if s["score_min"] is None else f"{s['score_min']:.1f}",
+            _pm(s["time_mean_s"], s["time_sd_s"], 2),
+        )
+    return table
+
+
+def print_wide(console: Console, renderable) -> None:
+    """Print ``renderable`` at its natural width when the console is narrower (a table squashed
+    into narrow columns cannot be read; one wrapped by the terminal still can)."""
+    width = console.measure(renderable, options=console.options.update(max_width=1000)).maximum
+    if width > console.width:
+        console = Console(file=console.file, width=width)
+    console.print(renderable)
+
+
 SUMMARY_NOTE = (
     "score: 100 × route completion × Π(1 − penalty) × failure factor (fall 0.5, timeout 0.7); "
     "sd is the sample standard deviation over the group's runs (seeds); time counts completed "
@@ -255,7 +298,7 @@ def write_summary(rows: list[dict], out_dir, title: str, console: Console | None
 
     out = Path(out_dir)
     table = summary_table(rows, title=title)
-    (console or Console(width=160)).print(table)
+    print_wide(console or Console(), terminal_table(rows, title=title))
     with (out / "summary.txt").open("w") as fh:
         Console(file=fh, width=160).print(table)
         fh.write(SUMMARY_NOTE + "\n")

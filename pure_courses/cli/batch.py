@@ -302,14 +302,13 @@ def _write_summary(outcome, out: Path, console, cohort: bool = False) -> bool:
     with _signals_deferred() as late:
         title = f"batch summary ({printable(out)})"
         try:
-            png = write_summary(outcome.rows, out, title, Console(file=sys.stdout, width=160))[
-                "png"
-            ]
+            png = write_summary(outcome.rows, out, title, Console(file=sys.stdout))["png"]
             if cohort:
                 from pure_courses.cohort import group_table
+                from pure_courses.report import print_wide
 
                 groups = group_table(outcome.rows)
-                Console(file=sys.stdout, width=160).print(groups)
+                print_wide(Console(file=sys.stdout), groups)
                 with (out / "summary.txt").open("a") as fh:
                     Console(file=fh, width=160).print(groups)
         except OSError as err:
@@ -320,8 +319,8 @@ def _write_summary(outcome, out: Path, console, cohort: bool = False) -> bool:
     rate = 60.0 * outcome.ran / outcome.wall_s if outcome.wall_s > 0 else 0.0
     console.print(
         f"{outcome.ran} run(s) in {outcome.wall_s:.1f} s ({rate:.0f}/min), {outcome.skipped} "
-        f"already done, {outcome.failed} failed; results: {printable(out / 'results.csv')}, "
-        f"{printable(out / 'results.parquet')}, {printable(png)}",
+        f"already done, {outcome.failed} failed\nin {printable(out)}: results.csv/.parquet, "
+        f"summary.txt/.md (every column), {printable(Path(png).name)}",
         markup=False,
         soft_wrap=True,
     )

@@ -1,9 +1,20 @@
 """The batch summary (table, summary.md) and scores.png from known rows (SPEC §12, issue 19)."""
 
+import io
+
 import matplotlib.image as mpimg
 import pytest
+from rich.console import Console
 
-from pure_courses.report import summary_markdown, summary_rows, swept_keys, write_summary
+from pure_courses.paths import courses_dir
+from pure_courses.report import (
+    print_wide,
+    summary_markdown,
+    summary_rows,
+    swept_keys,
+    terminal_table,
+    write_summary,
+)
 
 
 def row(rider, scheme, score, status="completed", time_s=10.0, **sens):
@@ -76,3 +87,37 @@ def test_two_swept_keys_give_two_panels(tmp_path):
     one = mpimg.imread(write_summary(ROWS, tmp_path, "a")["png"])
     two = mpimg.imread(write_summary(rows, tmp_path, "b")["png"])
     assert two.shape[1] > one.shape[1] * 1.4  # a panel per swept key
+
+
+def _printed(table, width: int) -> list[str]:
+    console = Console(file=io.StringIO(), width=width)
+    print_wide(console, table)
+    return console.file.getvalue().splitlines()
+
+
+def test_the_default_batchs_terminal_table_fits_80_columns():
+    # The main job's table (every shipped course, one rider, one scheme) read at 80 columns:
+    # nothing wraps, no name cut, the shared rider and scheme in the title.
+    names = sorted(p.stem for p in courses_dir().glob("*.yaml"))
+    rows = [{**row("nominal", "hacs3", 100.0), "course": c, "key": c} for c in names]
+    lines = _printed(terminal_table(rows, "batch summary (out)"), 80)
+    assert max(len(line) for line in lines) <= 80
+    assert "rider nominal" in lines[0] and "scheme hacs3" in lines[0]
+    for c in names:
+        assert any(line.split()[:1] == [c] for line in lines), c
+    assert sum("100.0 ± 0.0" in line for line in lines) == len(names)
+
+
+def test_terminal_table_names_failures_and_keeps_what_differs():
+    lines = _printed(terminal_table(ROWS), 80)
+    header = next(line for line in lines if "course" in line)
+    assert "rider" in header and "nu_p" in header and "scheme" not in header  # one scheme
+    text = "\n".join(lines)
+    assert "fall 1" in text and "timeout 1" in text and "error 1" in text
+    assert "85.0 ± 7.1" in text  # the same groups and decimals as the full table
+
+
+def test_a_table_wider_than_the_console_is_printed_whole():
+    lines = _printed(terminal_table(ROWS), 40)  # narrower than the table: not squashed
+    assert max(len(line) for line in lines) > 40
+    assert any("nominal" in line and "85.0 ± 7.1" in line for line in lines)
