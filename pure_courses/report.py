@@ -21,7 +21,6 @@ __all__ = [
     "summary_markdown",
     "summary_rows",
     "summary_table",
-    "terminal_table",
     "write_summary",
 ]
 
@@ -191,75 +190,72 @@ def _pm(mean, sd, digits: int) -> str:
     return "—" if mean is None else f"{mean:.{digits}f} ± {sd:.{digits}f}"
 
 
-def summary_cells(rows: list[dict]) -> tuple[list[str], list[list[str]]]:
-    """Header and text cells of the batch summary (fixed decimals: sensitivities 2, score 1,
-    time 2), shared by the terminal table and ``summary.md``."""
+def summary_cells(
+    rows: list[dict], compact: bool = False
+) -> tuple[list[str], list[list[str]], dict[str, str]]:
+    """Header, text cells and shared names of the batch summary (fixed decimals: sensitivities
+    2, score 1, time 2), shared by the terminal table and ``summary.md``.
+
+    ``compact`` (the terminal's): a rider or scheme shared by every row leaves the columns for the
+    returned ``{key: name}`` (the title's), and errors and failures by status share one column
+    (``fall 1 · error 2``, ``—`` for none); otherwise every column, and no shared names."""
     swept = swept_keys(rows)
-    header = [
-        "course", "rider", "scheme", *swept, "runs", "errors", "completed",
-        *FAILED, "score mean ± sd", "score min", "time [s] mean ± sd (completed)",
-    ]  # fmt: skip
+    summary = summary_rows(rows)
+    shared = {}
+    if compact:
+        shared = {
+            k: summary[0][k] for k in ("rider", "scheme") if len({s[k] for s in summary}) == 1
+        }
+    names = [k for k in ("course", "rider", "scheme") if k not in shared]
+    if compact:
+        header = [*names, *swept, "runs", "done", "failed", "score ± sd", "min", "time [s] ± sd"]
+    else:
+        header = [
+            *names, *swept, "runs", "errors", "completed",
+            *FAILED, "score mean ± sd", "score min", "time [s] mean ± sd (completed)",
+        ]  # fmt: skip
     cells = []
-    for s in summary_rows(rows):
-        cells.append(
-            [
-                s["course"],
-                s["rider"],
-                s["scheme"],
-                *("—" if s[k] is None else f"{s[k]:.2f}" for k in swept),
-                str(s["runs"]),
+    for s in summary:
+        if compact:
+            failed = [f"{k} {s[k]}" for k in FAILED if s[k]] + (
+                [f"error {s['errors']}"] if s["errors"] else []
+            )
+            counts = [f"{100 * s['completion_rate']:.0f} %", " · ".join(failed) or "—"]
+        else:
+            counts = [
                 str(s["errors"]),
                 f"{100 * s['completion_rate']:.0f} %",
                 *(str(s[k]) for k in FAILED),
+            ]
+        cells.append(
+            [
+                *(s[k] for k in names),
+                *("—" if s[k] is None else f"{s[k]:.2f}" for k in swept),
+                str(s["runs"]),
+                *counts,
                 _pm(s["score_mean"], s["score_sd"], 1),
                 "—" if s["score_min"] is None else f"{s['score_min']:.1f}",
                 _pm(s["time_mean_s"], s["time_sd_s"], 2),
             ]
         )
-    return header, cells
+    return header, cells, shared
 
 
-def summary_table(rows: list[dict], title: str = "batch summary") -> Table:
-    """The batch summary as a rich table (see :func:`summary_cells`)."""
-    header, cells = summary_cells(rows)
-    table = Table(title=title)
+def summary_table(rows: list[dict], title: str = "batch summary", compact: bool = False) -> Table:
+    """The batch summary as a rich table (see :func:`summary_cells`); ``compact`` for a
+    terminal: the shared rider or scheme in the title and no column rules, so the default batch
+    fits 80 columns (``summary.txt`` and ``summary.md`` keep every column)."""
+    header, cells, shared = summary_cells(rows, compact)
+    if shared:
+        title += " · " + " · ".join(f"{k} {printable(v)}" for k, v in shared.items())
+    table = Table(
+        title=escape(title), **({"box": box.SIMPLE_HEAD, "pad_edge": False} if compact else {})
+    )
     for col in header:
         just = "left" if col in ("course", "rider", "scheme") else "right"
         table.add_column(escape(col), justify=just, overflow="fold")  # "[s]": not markup
     for row in cells:
         table.add_row(*(_name(c) for c in row))  # user-given names: escaped, no markup
-    return table
-
-
-def terminal_table(rows: list[dict], title: str = "batch summary") -> Table:
-    """The batch summary for a terminal: the same groups as :func:`summary_table`, narrower so
-    the default batch fits 80 columns — a rider or scheme shared by every row goes into the
-    title, errors and failures by status share one column (``fall 1 · error 2``, ``—`` for
-    none). ``summary.txt`` and ``summary.md`` keep every column."""
-    swept = swept_keys(rows)
-    summary = summary_rows(rows)
-    shared = {k: summary[0][k] for k in ("rider", "scheme") if len({s[k] for s in summary}) == 1}
-    names = [k for k in ("course", "rider", "scheme") if k not in shared]
-    if shared:
-        title += " · " + " · ".join(f"{k} {printable(v)}" for k, v in shared.items())
-    header = [*names, *swept, "runs", "done", "failed", "score ± sd", "min", "time [s] ± sd"]
-    table = Table(title=escape(title), box=box.SIMPLE_HEAD, pad_edge=False)  # fits 80 columns
-    for col in header:
-        table.add_column(escape(col), justify="left" if col in names else "right", overflow="fold")
-    for s in summary:
-        failed = [f"{k} {s[k]}" for k in FAILED if s[k]]
-        if s["errors"]:
-            failed.append(f"error {s['errors']}")
-        table.add_row(
-            *(_name(s[k]) for k in names),
-            *("—" if s[k] is None else f"{s[k]:.2f}" for k in swept),
-            str(s["runs"]),
-            f"{100 * s['completion_rate']:.0f} %",
-            " · ".join(failed) or "—",
-            _pm(s["score_mean"], s["score_sd"], 1),
-            "—" if s["score_min"] is None else f"{s['score_min']:.1f}",
-            _pm(s["time_mean_s"], s["time_sd_s"], 2),
-        )
     return table
 
 
@@ -281,7 +277,7 @@ SUMMARY_NOTE = (
 
 def summary_markdown(rows: list[dict], title: str = "Batch summary") -> str:
     """The batch summary as a Markdown table (``summary.md``)."""
-    header, cells = summary_cells(rows)
+    header, cells, _ = summary_cells(rows)
     right = [c not in ("course", "rider", "scheme") for c in header]
     lines = [f"# {title}", "", "| " + " | ".join(header) + " |"]
     lines.append("|" + "|".join("---:" if r else "---" for r in right) + "|")
@@ -298,7 +294,7 @@ def write_summary(rows: list[dict], out_dir, title: str, console: Console | None
 
     out = Path(out_dir)
     table = summary_table(rows, title=title)
-    print_wide(console or Console(), terminal_table(rows, title=title))
+    print_wide(console or Console(), summary_table(rows, title=title, compact=True))
     with (out / "summary.txt").open("w") as fh:
         Console(file=fh, width=160).print(table)
         fh.write(SUMMARY_NOTE + "\n")

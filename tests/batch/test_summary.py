@@ -11,8 +11,8 @@ from pure_courses.report import (
     print_wide,
     summary_markdown,
     summary_rows,
+    summary_table,
     swept_keys,
-    terminal_table,
     write_summary,
 )
 
@@ -95,12 +95,12 @@ def _printed(table, width: int) -> list[str]:
     return console.file.getvalue().splitlines()
 
 
-def test_the_default_batchs_terminal_table_fits_80_columns():
+def test_the_default_batchs_compact_table_fits_80_columns():
     # The main job's table (every shipped course, one rider, one scheme) read at 80 columns:
     # nothing wraps, no name cut, the shared rider and scheme in the title.
     names = sorted(p.stem for p in courses_dir().glob("*.yaml"))
     rows = [{**row("nominal", "hacs3", 100.0), "course": c, "key": c} for c in names]
-    lines = _printed(terminal_table(rows, "batch summary (out)"), 80)
+    lines = _printed(summary_table(rows, "batch summary (out)", compact=True), 80)
     assert max(len(line) for line in lines) <= 80
     assert "rider nominal" in lines[0] and "scheme hacs3" in lines[0]
     for c in names:
@@ -108,8 +108,8 @@ def test_the_default_batchs_terminal_table_fits_80_columns():
     assert sum("100.0 ± 0.0" in line for line in lines) == len(names)
 
 
-def test_terminal_table_names_failures_and_keeps_what_differs():
-    lines = _printed(terminal_table(ROWS), 80)
+def test_compact_table_names_failures_and_keeps_what_differs():
+    lines = _printed(summary_table(ROWS, compact=True), 80)
     header = next(line for line in lines if "course" in line)
     assert "rider" in header and "nu_p" in header and "scheme" not in header  # one scheme
     text = "\n".join(lines)
@@ -118,6 +118,6 @@ def test_terminal_table_names_failures_and_keeps_what_differs():
 
 
 def test_a_table_wider_than_the_console_is_printed_whole():
-    lines = _printed(terminal_table(ROWS), 40)  # narrower than the table: not squashed
+    lines = _printed(summary_table(ROWS, compact=True), 40)  # narrower than the table: not squashed
     assert max(len(line) for line in lines) > 40
     assert any("nominal" in line and "85.0 ± 7.1" in line for line in lines)
